@@ -1,0 +1,691 @@
+//! The case file of DESIGN.md §2: what the user writes, how it is checked, and how a scheme
+//! preset and the `physics` overrides resolve into one [`Case`] whose every value is written out.
+//!
+//! The resolved case is what the solver runs and what the log stores under the `case` metadata
+//! record, so a log alone is enough to re-run or re-analyse a run. Parsing a resolved case again
+//! gives the same case (the physics block then overrides every preset value with itself).
+
+use serde::{Deserialize, Serialize};
+use serde_json::Value;
+
+use crate::error::{CaseError, FieldError};
+
+/// A fully resolved case: every preset value filled in.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Case {
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    pub tank: Tank,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wavemaker: Option<Wavemaker>,
+    pub resolution: Resolution,
+    pub scheme: SchemeName,
+    pub physics: Physics,
+    pub duration: f64,
+    #[serde(default)]
+    pub gauges: Vec<GaugeSpec>,
+    pub output: Output,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Tank {
+    /// Tank length from the flap hinge to the end wall, m.
+    pub length: f64,
+    /// Height of the tank walls, m; a particle above it has left the tank.
+    pub height: f64,
+    /// Still-water depth h, m.
+    pub water_depth: f64,
+    /// The initial water fills 0 ≤ x ≤ water_length (default: the whole tank up to the beach).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub water_length: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub beach: Option<Beach>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub absorber: Option<Absorber>,
+}
+
+/// A plane beach rising from the bed at `toe` with `slope` = rise over run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Beach {
+    pub toe: f64,
+    pub slope: f64,
+}
+
+/// A wave-absorbing zone from `start` over `length` metres, ending at the end wall.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Absorber {
+    pub start: f64,
+    pub length: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WavemakerKind {
+    Flap,
+}
+
+/// The bed-hinged flap of Eq. (7): x_d(y, t) = (y/h) A_f sin(σ t) r(t).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Wavemaker {
+    pub kind: WavemakerKind,
+    /// A_f: horizontal displacement amplitude at the still-water level, m (stroke S = 2 A_f).
+    pub amplitude: f64,
+    /// Flap period, s.
+    pub period: f64,
+    /// Length of the smooth start r(t) = ½(1 − cos(π t / ramp)), s; 0 is an abrupt start.
+    #[serde(default)]
+    pub ramp: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Resolution {
+    /// Initial particle spacing, m.
+    pub dp: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SchemeName {
+    /// The seed paper's scheme, reproduced as written.
+    Paper,
+    /// The accurate default.
+    Modern,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GaugeSpec {
+    pub name: String,
+    /// Position along the tank, m.
+    pub x: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Output {
+    /// Gauge samples per second.
+    pub gauge_rate: f64,
+    /// `/surface` profiles per second.
+    pub surface_rate: f64,
+    /// `/particles` snapshots per second (0: only the first and last).
+    pub snapshot_rate: f64,
+    /// `/energy` and `/flap` samples per second.
+    pub energy_rate: f64,
+    /// Grid spacing of `/surface`, m (default dp).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub surface_dx: Option<f64>,
+    /// Wall-clock seconds between chunk flushes, so a killed run loses at most this much.
+    #[serde(default = "default_flush_interval")]
+    pub flush_interval: f64,
+}
+
+fn default_flush_interval() -> f64 {
+    2.0
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum KernelName {
+    /// Monaghan & Lattanzio (1985) cubic spline, Eq. (10).
+    CubicSpline,
+    /// Wendland (1995) C2, Dehnen & Aly (2012) normalisation.
+    WendlandC2,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Viscosity {
+    /// Monaghan (1992) artificial viscosity, Eq. (13); `tau` is a length (μ's r² + τ²).
+    Artificial { alpha: f64, beta: f64, tau: f64 },
+    /// Morris et al. (1997) laminar viscosity with kinematic viscosity `nu`, m²/s.
+    Laminar { nu: f64 },
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DensityDiffusionKind {
+    None,
+    Molteni,
+    Fourtakas,
+    Antuono,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DensityDiffusion {
+    pub kind: DensityDiffusionKind,
+    #[serde(default)]
+    pub delta: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Boundary {
+    /// The paper's Algorithm 1: a spring-damper acceleration (kp d − kd n·(q_i − q_w)) n.
+    Penalty { kp: f64, kd: f64 },
+    /// Adami, Hu & Adams (2012) wall particles with pressure extrapolated from the fluid.
+    Adami,
+    /// English et al. (2022) modified dynamic boundary conditions.
+    Mdbc,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum IntegratorName {
+    /// Kick-drift-kick velocity Verlet (Monaghan 2005 leapfrog).
+    Leapfrog,
+    /// Symplectic position Verlet (Leimkuhler et al.; the scheme of DualSPHysics).
+    Symplectic,
+}
+
+/// Every physics setting, resolved. Field names are the `physics` keys of DESIGN.md §2.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Physics {
+    pub kernel: KernelName,
+    /// h' / dp, with h' the smoothing length (kernel support 2h').
+    pub h_over_dp: f64,
+    /// ρ0, kg/m³.
+    pub rho0: f64,
+    /// Tait exponent γ.
+    pub gamma: f64,
+    /// c0, m/s.
+    pub sound_speed: f64,
+    /// g, m/s².
+    pub gravity: f64,
+    pub viscosity: Viscosity,
+    pub density_diffusion: DensityDiffusion,
+    pub boundary: Boundary,
+    pub integrator: IntegratorName,
+    /// Courant number of the acoustic limit dt ≤ cfl · h' / (c0 + max|v|).
+    pub cfl: f64,
+}
+
+impl Physics {
+    /// The seed paper's scheme. The paper leaves h'/dp and the integrator unstated; we take
+    /// h'/dp = 1.3 (a common choice for the cubic spline) and the symplectic integrator.
+    pub fn paper() -> Self {
+        Physics {
+            kernel: KernelName::CubicSpline,
+            h_over_dp: 1.3,
+            rho0: 1000.0,
+            gamma: 7.0,
+            sound_speed: 14.0,
+            gravity: 9.81,
+            viscosity: Viscosity::Artificial {
+                alpha: 0.03,
+                beta: 0.0,
+                tau: 0.001,
+            },
+            density_diffusion: DensityDiffusion {
+                kind: DensityDiffusionKind::None,
+                delta: 0.0,
+            },
+            boundary: Boundary::Penalty {
+                kp: 2e6,
+                kd: 100.0,
+            },
+            integrator: IntegratorName::Symplectic,
+            cfl: 0.2,
+        }
+    }
+
+    /// The accurate default. `sound_speed` follows the depth: 10 √(g h).
+    pub fn modern(water_depth: f64) -> Self {
+        let gravity = 9.81;
+        Physics {
+            kernel: KernelName::WendlandC2,
+            h_over_dp: 1.5,
+            rho0: 1000.0,
+            gamma: 7.0,
+            sound_speed: round_sig(10.0 * (gravity * water_depth.max(0.0)).sqrt(), 3),
+            gravity,
+            viscosity: Viscosity::Artificial {
+                alpha: 0.01,
+                beta: 0.0,
+                tau: 0.001,
+            },
+            density_diffusion: DensityDiffusion {
+                kind: DensityDiffusionKind::Fourtakas,
+                delta: 0.1,
+            },
+            boundary: Boundary::Penalty {
+                kp: 2e6,
+                kd: 100.0,
+            },
+            integrator: IntegratorName::Symplectic,
+            cfl: 0.2,
+        }
+    }
+
+    /// Smoothing length h' for spacing `dp`.
+    pub fn smoothing_length(&self, dp: f64) -> f64 {
+        self.h_over_dp * dp
+    }
+}
+
+/// Round to `digits` significant digits, so a derived preset value reads well in the log.
+fn round_sig(x: f64, digits: i32) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let scale = 10f64.powi(digits - 1 - x.abs().log10().floor() as i32);
+    (x * scale).round() / scale
+}
+
+impl Case {
+    /// Parse, resolve and validate a case file's text.
+    pub fn from_json_str(text: &str) -> Result<Case, CaseError> {
+        Self::from_json_with_sets(text, &[])
+    }
+
+    /// Parse a case file, apply `--set key.path=value` overrides, resolve and validate it.
+    pub fn from_json_with_sets(text: &str, sets: &[String]) -> Result<Case, CaseError> {
+        let mut value: Value = serde_json::from_str(text).map_err(|e| CaseError::Json {
+            line: e.line(),
+            column: e.column(),
+            message: e.to_string(),
+        })?;
+        for set in sets {
+            apply_set(&mut value, set)?;
+        }
+        Self::from_value(value)
+    }
+
+    /// Resolve and validate a case given as a JSON value.
+    pub fn from_value(value: Value) -> Result<Case, CaseError> {
+        let input = deserialize_case(value)?;
+        let case = input.resolve()?;
+        case.validate()?;
+        Ok(case)
+    }
+
+    /// The case as pretty JSON, every value written out.
+    pub fn to_json_pretty(&self) -> String {
+        serde_json::to_string_pretty(self).expect("a case always serialises")
+    }
+
+    /// Where the initial water ends: `water_length`, or the tank up to the end wall.
+    pub fn water_end(&self) -> f64 {
+        self.tank.water_length.unwrap_or(self.tank.length)
+    }
+
+    /// x where waves are first reflected: beach toe, absorber start or end wall, whichever is first.
+    pub fn reflect_x(&self) -> f64 {
+        let mut x = self.tank.length;
+        if let Some(b) = self.tank.beach {
+            x = x.min(b.toe);
+        }
+        if let Some(a) = self.tank.absorber {
+            x = x.min(a.start);
+        }
+        x
+    }
+
+    /// Bed elevation at x (0, or the beach above its toe).
+    pub fn bed_height(&self, x: f64) -> f64 {
+        match self.tank.beach {
+            Some(b) if x > b.toe => (x - b.toe) * b.slope,
+            _ => 0.0,
+        }
+    }
+
+    /// Check the physical sense of every value; the first failure names its field.
+    pub fn validate(&self) -> Result<(), CaseError> {
+        let t = &self.tank;
+        let h = t.water_depth;
+        let dp = self.resolution.dp;
+        if self.name.trim().is_empty() {
+            return field("name", "must not be empty");
+        }
+        if !self
+            .name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
+        {
+            return field(
+                "name",
+                "may hold only letters, digits, '-', '_' and '.' (it names the log file)",
+            );
+        }
+        positive("tank.length", t.length)?;
+        positive("tank.height", t.height)?;
+        positive("tank.water_depth", h)?;
+        if h >= t.height {
+            return field(
+                "tank.water_depth",
+                format!("must be below tank.height = {} m (got {h})", t.height),
+            );
+        }
+        if let Some(wl) = t.water_length {
+            in_range("tank.water_length", wl, 0.0, t.length, false)?;
+            if wl < 4.0 * dp {
+                return field("tank.water_length", "must be at least 4 dp");
+            }
+        }
+        if let Some(b) = t.beach {
+            in_range("tank.beach.toe", b.toe, 0.0, t.length, false)?;
+            in_range("tank.beach.slope", b.slope, 0.0, 10.0, false)?;
+        }
+        if let Some(a) = t.absorber {
+            in_range("tank.absorber.start", a.start, 0.0, t.length, false)?;
+            positive("tank.absorber.length", a.length)?;
+            if (a.start + a.length - t.length).abs() > 1e-9 * t.length.max(1.0) {
+                return field(
+                    "tank.absorber.length",
+                    format!(
+                        "the absorber must end at the end wall: start + length = {} but tank.length = {}",
+                        a.start + a.length,
+                        t.length
+                    ),
+                );
+            }
+        }
+        positive("resolution.dp", dp)?;
+        if dp >= h / 4.0 {
+            return field(
+                "resolution.dp",
+                format!("must be below water_depth / 4 = {} m (got {dp})", h / 4.0),
+            );
+        }
+        if t.length / dp > 20_000.0 || t.height / dp > 20_000.0 {
+            return field("resolution.dp", "is too small for the tank (over 20000 particles across)");
+        }
+        if let Some(w) = self.wavemaker {
+            if !(w.amplitude >= 0.0 && w.amplitude.is_finite()) {
+                return field("wavemaker.amplitude", format!("must be ≥ 0 (got {})", w.amplitude));
+            }
+            if w.amplitude >= h {
+                return field(
+                    "wavemaker.amplitude",
+                    format!("must be below water_depth = {h} m (got {})", w.amplitude),
+                );
+            }
+            positive("wavemaker.period", w.period)?;
+            if !(w.ramp >= 0.0 && w.ramp.is_finite()) {
+                return field("wavemaker.ramp", format!("must be ≥ 0 (got {})", w.ramp));
+            }
+        }
+        positive("duration", self.duration)?;
+        if self.duration > 1e6 {
+            return field("duration", "must be at most 1e6 s");
+        }
+        for (i, g) in self.gauges.iter().enumerate() {
+            let name = format!("gauges[{i}].name");
+            if g.name.is_empty()
+                || !g
+                    .name
+                    .chars()
+                    .all(|c| c.is_ascii_alphanumeric() || "-_".contains(c))
+            {
+                return field(&name, "must be a non-empty name of letters, digits, '-' and '_'");
+            }
+            if self.gauges[..i].iter().any(|o| o.name == g.name) {
+                return field(&name, format!("'{}' is used twice", g.name));
+            }
+            let xf = format!("gauges[{i}].x");
+            if !(g.x > 0.0 && g.x < self.water_end()) || !g.x.is_finite() {
+                return field(
+                    &xf,
+                    format!("must lie inside the water, 0 < x < {} (got {})", self.water_end(), g.x),
+                );
+            }
+            if self.bed_height(g.x) >= h {
+                return field(&xf, format!("is on the dry part of the beach (x = {})", g.x));
+            }
+        }
+        let o = &self.output;
+        positive("output.gauge_rate", o.gauge_rate)?;
+        positive("output.surface_rate", o.surface_rate)?;
+        positive("output.energy_rate", o.energy_rate)?;
+        if !(o.snapshot_rate >= 0.0 && o.snapshot_rate.is_finite()) {
+            return field("output.snapshot_rate", "must be ≥ 0");
+        }
+        for (name, rate) in [
+            ("output.gauge_rate", o.gauge_rate),
+            ("output.surface_rate", o.surface_rate),
+            ("output.energy_rate", o.energy_rate),
+            ("output.snapshot_rate", o.snapshot_rate),
+        ] {
+            if rate > 10_000.0 {
+                return field(name, format!("must be at most 10000 per second (got {rate})"));
+            }
+        }
+        if let Some(dx) = o.surface_dx {
+            positive("output.surface_dx", dx)?;
+            if t.length / dx > 100_000.0 {
+                return field("output.surface_dx", "gives over 100000 surface points");
+            }
+        }
+        positive("output.flush_interval", o.flush_interval)?;
+        self.validate_physics()
+    }
+
+    fn validate_physics(&self) -> Result<(), CaseError> {
+        let p = &self.physics;
+        in_range("physics.h_over_dp", p.h_over_dp, 1.0, 3.0, true)?;
+        positive("physics.rho0", p.rho0)?;
+        in_range("physics.gamma", p.gamma, 1.0, 10.0, true)?;
+        positive("physics.sound_speed", p.sound_speed)?;
+        in_range("physics.gravity", p.gravity, 0.0, 100.0, true)?;
+        in_range("physics.cfl", p.cfl, 0.0, 1.0, false)?;
+        match p.viscosity {
+            Viscosity::Artificial { alpha, beta, tau } => {
+                in_range("physics.viscosity.alpha", alpha, 0.0, 10.0, true)?;
+                in_range("physics.viscosity.beta", beta, 0.0, 10.0, true)?;
+                positive("physics.viscosity.tau", tau)?;
+            }
+            Viscosity::Laminar { nu } => in_range("physics.viscosity.nu", nu, 0.0, 1.0, true)?,
+        }
+        in_range(
+            "physics.density_diffusion.delta",
+            p.density_diffusion.delta,
+            0.0,
+            1.0,
+            true,
+        )?;
+        match p.boundary {
+            Boundary::Penalty { kp, kd } => {
+                positive("physics.boundary.kp", kp)?;
+                in_range("physics.boundary.kd", kd, 0.0, 1e9, true)?;
+            }
+            Boundary::Adami | Boundary::Mdbc => {
+                return field(
+                    "physics.boundary.kind",
+                    "only \"penalty\" is implemented so far (\"adami\" and \"mdbc\" are planned)",
+                )
+            }
+        }
+        if p.density_diffusion.kind == DensityDiffusionKind::Antuono {
+            return field(
+                "physics.density_diffusion.kind",
+                "\"antuono\" is not implemented yet; use \"molteni\" or \"fourtakas\"",
+            );
+        }
+        Ok(())
+    }
+}
+
+fn field<T>(name: &str, message: impl Into<String>) -> Result<T, CaseError> {
+    Err(CaseError::Field(FieldError {
+        field: name.to_string(),
+        message: message.into(),
+    }))
+}
+
+fn positive(name: &str, v: f64) -> Result<(), CaseError> {
+    if v > 0.0 && v.is_finite() {
+        Ok(())
+    } else {
+        field(name, format!("must be a positive number (got {v})"))
+    }
+}
+
+/// `lo < v < hi`, or `lo ≤ v ≤ hi` when `closed`.
+fn in_range(name: &str, v: f64, lo: f64, hi: f64, closed: bool) -> Result<(), CaseError> {
+    let ok = v.is_finite() && if closed { v >= lo && v <= hi } else { v > lo && v < hi };
+    if ok {
+        Ok(())
+    } else if closed {
+        field(name, format!("must lie in [{lo}, {hi}] (got {v})"))
+    } else {
+        field(name, format!("must lie in ({lo}, {hi}) (got {v})"))
+    }
+}
+
+/// The case as written: the physics block holds optional overrides of the scheme's preset.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CaseInput {
+    name: String,
+    #[serde(default)]
+    description: String,
+    tank: Tank,
+    #[serde(default)]
+    wavemaker: Option<Wavemaker>,
+    resolution: Resolution,
+    #[serde(default = "default_scheme")]
+    scheme: SchemeName,
+    #[serde(default)]
+    physics: PhysicsOverrides,
+    duration: f64,
+    #[serde(default)]
+    gauges: Vec<GaugeSpec>,
+    output: Output,
+}
+
+fn default_scheme() -> SchemeName {
+    SchemeName::Modern
+}
+
+/// `physics` as written: any subset of the keys; unknown keys are an error.
+#[derive(Debug, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct PhysicsOverrides {
+    kernel: Option<KernelName>,
+    h_over_dp: Option<f64>,
+    rho0: Option<f64>,
+    gamma: Option<f64>,
+    sound_speed: Option<f64>,
+    gravity: Option<f64>,
+    viscosity: Option<Viscosity>,
+    density_diffusion: Option<DensityDiffusion>,
+    boundary: Option<Boundary>,
+    integrator: Option<IntegratorName>,
+    cfl: Option<f64>,
+}
+
+impl CaseInput {
+    fn resolve(self) -> Result<Case, CaseError> {
+        let mut p = match self.scheme {
+            SchemeName::Paper => Physics::paper(),
+            SchemeName::Modern => Physics::modern(self.tank.water_depth),
+        };
+        let o = self.physics;
+        macro_rules! take {
+            ($($f:ident),*) => { $( if let Some(v) = o.$f { p.$f = v; } )* };
+        }
+        take!(
+            kernel,
+            h_over_dp,
+            rho0,
+            gamma,
+            sound_speed,
+            gravity,
+            viscosity,
+            density_diffusion,
+            boundary,
+            integrator,
+            cfl
+        );
+        Ok(Case {
+            name: self.name,
+            description: self.description,
+            tank: self.tank,
+            wavemaker: self.wavemaker,
+            resolution: self.resolution,
+            scheme: self.scheme,
+            physics: p,
+            duration: self.duration,
+            gauges: self.gauges,
+            output: self.output,
+        })
+    }
+}
+
+/// Deserialise with the path of the offending field in the error (e.g. `wavemaker.period`).
+fn deserialize_case(value: Value) -> Result<CaseInput, CaseError> {
+    serde_path_to_error::deserialize::<_, CaseInput>(value).map_err(|e| {
+        let path = e.path().to_string();
+        CaseError::Field(FieldError {
+            field: if path == "." { "case".into() } else { path },
+            message: e.inner().to_string(),
+        })
+    })
+}
+
+/// Apply one `key.path=value` override to a case's JSON. The value is JSON where it parses as
+/// JSON (numbers, true/false, null, objects, quoted strings) and a bare string otherwise.
+pub fn apply_set(case: &mut Value, set: &str) -> Result<(), CaseError> {
+    let bad = |m: &str| {
+        Err(CaseError::Set {
+            expression: set.to_string(),
+            message: m.to_string(),
+        })
+    };
+    let Some((path, raw)) = set.split_once('=') else {
+        return bad("expected key.path=value");
+    };
+    let path = path.trim();
+    if path.is_empty() {
+        return bad("the key path is empty");
+    }
+    let parsed: Value =
+        serde_json::from_str(raw.trim()).unwrap_or_else(|_| Value::String(raw.trim().to_string()));
+    let keys: Vec<&str> = path.split('.').collect();
+    if keys.iter().any(|k| k.is_empty()) {
+        return bad("the key path has an empty part");
+    }
+    let mut node = case;
+    for (i, key) in keys.iter().enumerate() {
+        let last = i + 1 == keys.len();
+        node = match node {
+            Value::Object(map) => {
+                if last {
+                    map.insert((*key).to_string(), parsed);
+                    return Ok(());
+                }
+                map.entry((*key).to_string())
+                    .or_insert_with(|| Value::Object(Default::default()))
+            }
+            Value::Array(items) => {
+                let Ok(idx) = key.parse::<usize>() else {
+                    return bad(&format!("'{key}' indexes a list and must be a number"));
+                };
+                let len = items.len();
+                let Some(item) = items.get_mut(idx) else {
+                    return bad(&format!("index {idx} is past the list's end ({len} items)"));
+                };
+                if last {
+                    *item = parsed;
+                    return Ok(());
+                }
+                item
+            }
+            _ => {
+                return bad(&format!(
+                    "'{}' is not an object",
+                    keys[..i].join(".")
+                ))
+            }
+        };
+    }
+    Ok(())
+}

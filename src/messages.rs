@@ -1,0 +1,264 @@
+//! The MCAP contract of DESIGN.md §3 in one place: topic names, schema names, and the message
+//! structs that both the solver's writer and `wavetank-analyze` use, so that a schema, the
+//! writer and the reader cannot drift apart. Every struct has its JSON Schema in `schemas/`,
+//! embedded here with `include_str!`; a test validates every emitted message against it.
+
+use serde::{Deserialize, Serialize};
+
+/// Value of the `format_version` key of the `run` metadata record.
+pub const FORMAT_VERSION: &str = "1";
+
+pub const TOPIC_SURFACE: &str = "/surface";
+pub const TOPIC_FLAP: &str = "/flap";
+pub const TOPIC_ENERGY: &str = "/energy";
+pub const TOPIC_SOLVER: &str = "/solver";
+pub const TOPIC_PARTICLES: &str = "/particles";
+pub const TOPIC_EVENTS: &str = "/events";
+/// Prefix of the per-gauge topics `/gauges/<name>`.
+pub const TOPIC_GAUGE_PREFIX: &str = "/gauges/";
+
+/// Name of the metadata record holding the fully resolved case (key `json`).
+pub const METADATA_CASE: &str = "case";
+/// Name of the metadata record describing the run (status, version, ...).
+pub const METADATA_RUN: &str = "run";
+
+/// The topic of the gauge called `name`.
+pub fn gauge_topic(name: &str) -> String {
+    format!("{TOPIC_GAUGE_PREFIX}{name}")
+}
+
+/// A message type of the log: its schema name and JSON Schema text.
+pub trait Schema {
+    const NAME: &'static str;
+    const JSON_SCHEMA: &'static str;
+}
+
+macro_rules! schema {
+    ($ty:ty, $name:literal, $file:literal) => {
+        impl Schema for $ty {
+            const NAME: &'static str = $name;
+            const JSON_SCHEMA: &'static str = include_str!(concat!("../schemas/", $file));
+        }
+    };
+}
+
+/// Free-surface elevation at one wave gauge (`/gauges/<name>`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Gauge {
+    /// Simulation time, s.
+    pub t: f64,
+    /// Elevation above still water, m; `None` where the gauge is dry.
+    pub eta: Option<f64>,
+}
+schema!(Gauge, "wavetank.Gauge", "gauge.schema.json");
+
+/// Free-surface profile on a uniform x grid (`/surface`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Surface {
+    pub t: f64,
+    /// x of the first grid point, m.
+    pub x0: f64,
+    /// Grid spacing, m.
+    pub dx: f64,
+    /// Elevation above still water at x0 + i·dx, m; `None` where dry.
+    pub eta: Vec<Option<f64>>,
+}
+schema!(Surface, "wavetank.Surface", "surface.schema.json");
+
+/// Flap wavemaker state and the load the water puts on it (`/flap`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Flap {
+    pub t: f64,
+    /// Rotation about the hinge, rad, positive when the top leans toward +x.
+    pub angle: f64,
+    /// Horizontal displacement at the still-water level, m (Eq. 7).
+    pub displacement: f64,
+    /// dθ/dt, rad/s.
+    pub angular_velocity: f64,
+    /// Moment of the water on the flap about the hinge, N·m per m width, + in the +angle sense.
+    pub moment: f64,
+    /// Power the flap puts into the water, W per m width: −moment·angular_velocity.
+    pub power: f64,
+}
+schema!(Flap, "wavetank.Flap", "flap.schema.json");
+
+/// Energy budget per m width (`/energy`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Energy {
+    pub t: f64,
+    pub kinetic: f64,
+    /// Gravitational potential energy relative to t = 0.
+    pub potential: f64,
+    /// Elastic energy stored by the equation of state.
+    pub internal: f64,
+    /// Energy stored in the boundary (penalty springs); 0 if the boundary stores none.
+    pub wall: f64,
+    /// ∫ power dt since t = 0.
+    pub flap_work: f64,
+    /// kinetic + potential + internal + wall.
+    pub total: f64,
+    /// Fluid mass, kg per m width.
+    pub mass: f64,
+}
+schema!(Energy, "wavetank.Energy", "energy.schema.json");
+
+/// Solver state (`/solver`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Solver {
+    pub t: f64,
+    pub step: u64,
+    pub dt: f64,
+    pub max_speed: f64,
+    pub max_density_ratio: f64,
+    pub particles: u64,
+}
+schema!(Solver, "wavetank.Solver", "solver.schema.json");
+
+/// Foxglove time stamp.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Time {
+    pub sec: u32,
+    pub nsec: u32,
+}
+
+impl Time {
+    /// The time stamp of `t` seconds, rounded to the nanosecond.
+    pub fn from_seconds(t: f64) -> Self {
+        Self::from_nanos(seconds_to_nanos(t))
+    }
+
+    pub fn from_nanos(ns: u64) -> Self {
+        Self {
+            sec: (ns / 1_000_000_000) as u32,
+            nsec: (ns % 1_000_000_000) as u32,
+        }
+    }
+}
+
+/// Simulation time in seconds as MCAP `log_time` nanoseconds.
+pub fn seconds_to_nanos(t: f64) -> u64 {
+    (t.max(0.0) * 1e9).round() as u64
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Vector3 {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Quaternion {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+    pub w: f64,
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Pose {
+    pub position: Vector3,
+    pub orientation: Quaternion,
+}
+
+impl Pose {
+    pub const IDENTITY: Pose = Pose {
+        position: Vector3 {
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+        },
+        orientation: Quaternion {
+            x: 0.0,
+            y: 0.0,
+            z: 0.0,
+            w: 1.0,
+        },
+    };
+}
+
+/// foxglove.NumericType values used by the particle cloud.
+pub mod numeric_type {
+    pub const UINT8: u8 = 1;
+    pub const UINT32: u8 = 5;
+    pub const FLOAT32: u8 = 7;
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PackedElementField {
+    pub name: String,
+    pub offset: u32,
+    /// A foxglove.NumericType.
+    #[serde(rename = "type")]
+    pub numeric_type: u8,
+}
+
+/// `foxglove.PointCloud` with every field its schema requires (`/particles`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct PointCloud {
+    pub timestamp: Time,
+    pub frame_id: String,
+    pub pose: Pose,
+    pub point_stride: u32,
+    pub fields: Vec<PackedElementField>,
+    /// Packed little-endian points, base64.
+    pub data: String,
+}
+schema!(PointCloud, "foxglove.PointCloud", "point_cloud.schema.json");
+
+/// foxglove.LogLevel values.
+pub mod log_level {
+    pub const INFO: u8 = 2;
+    pub const WARNING: u8 = 3;
+    pub const ERROR: u8 = 4;
+}
+
+/// `foxglove.Log` (`/events`): warnings and errors raised during a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Log {
+    pub timestamp: Time,
+    pub level: u8,
+    pub message: String,
+    pub name: String,
+    pub file: String,
+    pub line: u32,
+}
+schema!(Log, "foxglove.Log", "log.schema.json");
+
+/// The particle cloud's packed layout: 7 float32 fields, then `id` (uint32) and `kind` (uint8).
+pub mod particle_layout {
+    /// Names of the float32 fields, in packing order.
+    pub const FLOAT_FIELDS: [&str; 7] = ["x", "y", "z", "vx", "vy", "p", "rho"];
+    pub const ID_OFFSET: u32 = 28;
+    pub const KIND_OFFSET: u32 = 32;
+    /// Bytes per point (padded to 4).
+    pub const STRIDE: u32 = 36;
+    /// `kind` values.
+    pub const KIND_FLUID: u8 = 0;
+    pub const KIND_BOUNDARY: u8 = 1;
+    pub const KIND_FLAP: u8 = 2;
+
+    /// The field table of the cloud.
+    pub fn fields() -> Vec<super::PackedElementField> {
+        let mut f: Vec<_> = FLOAT_FIELDS
+            .iter()
+            .enumerate()
+            .map(|(i, n)| super::PackedElementField {
+                name: (*n).to_string(),
+                offset: 4 * i as u32,
+                numeric_type: super::numeric_type::FLOAT32,
+            })
+            .collect();
+        f.push(super::PackedElementField {
+            name: "id".into(),
+            offset: ID_OFFSET,
+            numeric_type: super::numeric_type::UINT32,
+        });
+        f.push(super::PackedElementField {
+            name: "kind".into(),
+            offset: KIND_OFFSET,
+            numeric_type: super::numeric_type::UINT8,
+        });
+        f
+    }
+}

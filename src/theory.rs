@@ -1,0 +1,172 @@
+//! Linear wave theory and flap wavemaker theory (DESIGN.md §5), shared by `wavetank check`
+//! and `wavetank-analyze`.
+
+use std::f64::consts::PI;
+
+use crate::case::Case;
+
+/// Wavenumber k solving the full linear dispersion relation σ² = g k tanh(k h) (Newton).
+pub fn wavenumber(sigma: f64, depth: f64, gravity: f64) -> f64 {
+    // Start from the Eckart (1952) approximation, then Newton on f(k) = g k tanh(kh) − σ².
+    let k0 = sigma * sigma / gravity;
+    let mut k = k0 / (k0 * depth).tanh().sqrt().max(1e-12);
+    for _ in 0..50 {
+        let th = (k * depth).tanh();
+        let f = gravity * k * th - sigma * sigma;
+        let df = gravity * th + gravity * k * depth * (1.0 - th * th);
+        let step = f / df;
+        k -= step;
+        if step.abs() <= 1e-15 * k {
+            break;
+        }
+    }
+    k
+}
+
+/// The paper's shallow-water wavenumber, from ω = k √(g h).
+pub fn wavenumber_shallow(sigma: f64, depth: f64, gravity: f64) -> f64 {
+    sigma / (gravity * depth).sqrt()
+}
+
+/// Phase speed σ / k.
+pub fn phase_speed(sigma: f64, k: f64) -> f64 {
+    sigma / k
+}
+
+/// Group velocity c_g = c/2 · (1 + 2kh / sinh 2kh).
+pub fn group_velocity(sigma: f64, k: f64, depth: f64) -> f64 {
+    let kh2 = 2.0 * k * depth;
+    let n = if kh2 > 700.0 {
+        0.5
+    } else {
+        0.5 * (1.0 + kh2 / kh2.sinh())
+    };
+    n * sigma / k
+}
+
+/// Flap wavemaker transfer function H/S, Eq. (15) (Dean & Dalrymple 1991).
+pub fn flap_height_over_stroke(kh: f64) -> f64 {
+    4.0 * kh.sinh() / kh * (kh * kh.sinh() - kh.cosh() + 1.0) / ((2.0 * kh).sinh() + 2.0 * kh)
+}
+
+/// The paper's shallow-water flap relation H/S = kh/2, Eq. (16).
+pub fn flap_height_over_stroke_shallow(kh: f64) -> f64 {
+    kh / 2.0
+}
+
+/// The numbers of linear theory for a case's flap, or `None` without a wavemaker.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct WaveTheory {
+    pub period: f64,
+    pub sigma: f64,
+    pub depth: f64,
+    pub gravity: f64,
+    /// Full-dispersion wavenumber.
+    pub k: f64,
+    pub wavelength: f64,
+    /// Shallow-water wavelength √(g h) T, as the paper uses.
+    pub wavelength_shallow: f64,
+    pub kh: f64,
+    pub celerity: f64,
+    pub group_velocity: f64,
+    /// Stroke S = 2 A_f.
+    pub stroke: f64,
+    /// H from Eq. (15) at the full-dispersion k.
+    pub height: f64,
+    /// H from Eq. (16) at the shallow-water k, as the paper compares.
+    pub height_shallow: f64,
+    /// Ursell number H λ² / h³.
+    pub ursell: f64,
+    pub ramp: f64,
+}
+
+impl WaveTheory {
+    pub fn for_case(case: &Case) -> Option<Self> {
+        let w = case.wavemaker?;
+        let g = case.physics.gravity;
+        let h = case.tank.water_depth;
+        let sigma = 2.0 * PI / w.period;
+        let k = wavenumber(sigma, h, g);
+        let ks = wavenumber_shallow(sigma, h, g);
+        let stroke = 2.0 * w.amplitude;
+        let height = flap_height_over_stroke(k * h) * stroke;
+        let wavelength = 2.0 * PI / k;
+        Some(WaveTheory {
+            period: w.period,
+            sigma,
+            depth: h,
+            gravity: g,
+            k,
+            wavelength,
+            wavelength_shallow: 2.0 * PI / ks,
+            kh: k * h,
+            celerity: phase_speed(sigma, k),
+            group_velocity: group_velocity(sigma, k, h),
+            stroke,
+            height,
+            height_shallow: flap_height_over_stroke_shallow(ks * h) * stroke,
+            ursell: height * wavelength * wavelength / (h * h * h),
+            ramp: w.ramp,
+        })
+    }
+
+    /// Analysis window at a gauge at `x` (DESIGN.md §5): from when the front has arrived
+    /// (ramp + x/c_g + two periods) to when the front reflected at `x_reflect` returns.
+    pub fn gauge_window(&self, x: f64, x_reflect: f64) -> (f64, f64) {
+        let t0 = self.ramp + x / self.group_velocity + 2.0 * self.period;
+        let t1 = (2.0 * x_reflect - x) / self.group_velocity;
+        (t0, t1)
+    }
+
+    /// Reflection-analysis window at `x`: incident and reflected waves both present, before
+    /// the front re-reflected by the flap arrives.
+    pub fn reflection_window(&self, x: f64, x_reflect: f64) -> (f64, f64) {
+        let t0 = self.ramp + (2.0 * x_reflect - x) / self.group_velocity + 2.0 * self.period;
+        let t1 = (2.0 * x_reflect + x) / self.group_velocity;
+        (t0, t1)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dispersion_matches_published_wavelength() {
+        // h = 0.3 m, T = 1.2 s → λ = 1.770 m (DESIGN.md §5).
+        let k = wavenumber(2.0 * PI / 1.2, 0.3, 9.81);
+        assert!((2.0 * PI / k - 1.770).abs() < 5e-4, "λ = {}", 2.0 * PI / k);
+    }
+
+    #[test]
+    fn dispersion_residual_is_zero_from_shallow_to_deep() {
+        for &(t, h) in &[(10.0, 0.2), (1.0, 0.25), (0.3, 2.0), (5.0, 50.0)] {
+            let s = 2.0 * PI / t;
+            let k = wavenumber(s, h, 9.81);
+            let r = 9.81 * k * (k * h).tanh() - s * s;
+            assert!(r.abs() < 1e-10 * s * s, "T={t} h={h} residual {r}");
+        }
+    }
+
+    #[test]
+    fn flap_transfer_function_matches_reference_values() {
+        for &(kh, hs) in &[(0.5, 0.2547), (1.0, 0.5281), (1.5, 0.8032), (2.0, 1.0412)] {
+            let v = flap_height_over_stroke(kh);
+            assert!((v - hs).abs() < 5e-5, "kh {kh}: {v} vs {hs}");
+        }
+        // Eq. (16) is the shallow-water limit of Eq. (15).
+        let kh = 1e-3;
+        assert!((flap_height_over_stroke(kh) / flap_height_over_stroke_shallow(kh) - 1.0).abs() < 1e-3);
+    }
+
+    #[test]
+    fn group_velocity_limits() {
+        let h: f64 = 0.1;
+        let k: f64 = 0.01;
+        let s = (9.81 * k * (k * h).tanh()).sqrt();
+        assert!((group_velocity(s, k, h) / (9.81 * h).sqrt() - 1.0).abs() < 1e-4);
+        let k: f64 = 1000.0;
+        let s = (9.81 * k).sqrt();
+        assert!((group_velocity(s, k, h) / (0.5 * s / k) - 1.0).abs() < 1e-9);
+    }
+}
