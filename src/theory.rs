@@ -83,16 +83,28 @@ pub struct WaveTheory {
 impl WaveTheory {
     pub fn for_case(case: &Case) -> Option<Self> {
         let w = case.wavemaker?;
-        let g = case.physics.gravity;
-        let h = case.tank.water_depth;
-        let sigma = 2.0 * PI / w.period;
+        Some(Self::from_parts(
+            w.period,
+            w.amplitude,
+            w.ramp,
+            case.tank.water_depth,
+            case.physics.gravity,
+        ))
+    }
+
+    /// The theory of a flap of amplitude A_f (`amplitude`), `period` and `ramp` in water of
+    /// `depth` under `gravity`: for readers (the analyzer) that hold these numbers without a
+    /// fully deserialisable [`Case`], e.g. from an old or converted log.
+    pub fn from_parts(period: f64, amplitude: f64, ramp: f64, depth: f64, gravity: f64) -> Self {
+        let (g, h) = (gravity, depth);
+        let sigma = 2.0 * PI / period;
         let k = wavenumber(sigma, h, g);
         let ks = wavenumber_shallow(sigma, h, g);
-        let stroke = 2.0 * w.amplitude;
+        let stroke = 2.0 * amplitude;
         let height = flap_height_over_stroke(k * h) * stroke;
         let wavelength = 2.0 * PI / k;
-        Some(WaveTheory {
-            period: w.period,
+        WaveTheory {
+            period,
             sigma,
             depth: h,
             gravity: g,
@@ -106,8 +118,8 @@ impl WaveTheory {
             height,
             height_shallow: flap_height_over_stroke_shallow(ks * h) * stroke,
             ursell: height * wavelength * wavelength / (h * h * h),
-            ramp: w.ramp,
-        })
+            ramp,
+        }
     }
 
     /// Analysis window at a gauge at `x` (DESIGN.md §5): from when the front has arrived
@@ -156,7 +168,9 @@ mod tests {
         }
         // Eq. (16) is the shallow-water limit of Eq. (15).
         let kh = 1e-3;
-        assert!((flap_height_over_stroke(kh) / flap_height_over_stroke_shallow(kh) - 1.0).abs() < 1e-3);
+        assert!(
+            (flap_height_over_stroke(kh) / flap_height_over_stroke_shallow(kh) - 1.0).abs() < 1e-3
+        );
     }
 
     #[test]

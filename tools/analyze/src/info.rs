@@ -1,0 +1,136 @@
+//! `info RUN.mcap`: channels with schema names and message counts, the time span, the case,
+//! the run status and whether the file is truncated.
+
+use std::path::Path;
+
+use crate::case_info::CaseInfo;
+use crate::log_reader;
+use crate::Outcome;
+
+pub fn run(path: &Path) -> anyhow::Result<Outcome> {
+    let log = log_reader::read(path)?;
+    print!("{}", describe(&log));
+    Ok(Outcome::Ok)
+}
+
+fn describe(log: &log_reader::Log) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    let _ = writeln!(s, "file      {} ({} bytes)", log.path, log.file_len);
+    match &log.truncated {
+        Some(t) => {
+            let _ = writeln!(s, "WARNING   {}", t.describe());
+        }
+        None => {
+            let _ = writeln!(s, "file is complete (read through its summary)");
+        }
+    }
+    match log.time_span() {
+        Some((a, b)) => {
+            let _ = writeln!(
+                s,
+                "time      {:.6} s to {:.6} s",
+                a as f64 * 1e-9,
+                b as f64 * 1e-9
+            );
+        }
+        None => {
+            let _ = writeln!(s, "time      (no messages)");
+        }
+    }
+    match log.metadata_last(wavetank::messages::METADATA_RUN) {
+        Some(run) => {
+            let g = |k: &str| run.get(k).map(String::as_str).unwrap_or("?");
+            let _ = writeln!(
+                s,
+                "run       status {}, end_t {} s, format_version {}, version {}, threads {}, started {}",
+                g("status"),
+                g("end_t"),
+                g("format_version"),
+                g("version"),
+                g("threads"),
+                g("started_utc")
+            );
+            if let Some(c) = run.get("command") {
+                let _ = writeln!(s, "command   {c}");
+            }
+            if log.truncated.is_some() && g("status") == "running" {
+                let _ = writeln!(
+                    s,
+                    "          (status `running` in a cut file: the run was killed)"
+                );
+            }
+        }
+        None => {
+            let _ = writeln!(s, "run       (no `run` metadata record)");
+        }
+    }
+    match CaseInfo::from_log(log) {
+        Ok(c) => {
+            let f = |v: Option<f64>| v.map(|x| format!("{x}")).unwrap_or_else(|| "?".into());
+            let _ = writeln!(
+                s,
+                "case      {} (scheme {}), depth {} m, length {} m, dp {} m, duration {} s",
+                c.name.as_deref().unwrap_or("?"),
+                c.scheme.as_deref().unwrap_or("?"),
+                f(c.depth),
+                f(c.length),
+                f(c.dp),
+                f(c.duration)
+            );
+            match c.wavemaker {
+                Some(w) => {
+                    let _ = writeln!(
+                        s,
+                        "wavemaker flap A_f {} m, period {} s, ramp {} s",
+                        w.amplitude, w.period, w.ramp
+                    );
+                }
+                None => {
+                    let _ = writeln!(s, "wavemaker none");
+                }
+            }
+            if let Err(e) = &c.typed {
+                let _ = writeln!(
+                    s,
+                    "          (the case does not match today's Case struct: {e})"
+                );
+            }
+        }
+        Err(e) => {
+            let _ = writeln!(s, "case      ({e})");
+        }
+    }
+    let _ = writeln!(
+        s,
+        "{:<24} {:<22} {:>9} {:>12} {:>12}",
+        "topic", "schema", "messages", "first t/s", "last t/s"
+    );
+    for c in &log.channels {
+        let (a, b) = match (c.messages.first(), c.messages.last()) {
+            (Some(a), Some(b)) => (format!("{:.4}", a.t()), format!("{:.4}", b.t())),
+            _ => ("-".into(), "-".into()),
+        };
+        let mut extra = String::new();
+        if let Some(x) = c.metadata.get("x") {
+            extra = format!("  x = {x}");
+        }
+        if c.message_encoding != "json" || c.schema_encoding.as_deref() != Some("jsonschema") {
+            extra.push_str(&format!(
+                "  (encoding {} / {}: not the json / jsonschema of DESIGN.md §3)",
+                c.message_encoding,
+                c.schema_encoding.as_deref().unwrap_or("no schema")
+            ));
+        }
+        let _ = writeln!(
+            s,
+            "{:<24} {:<22} {:>9} {:>12} {:>12}{extra}",
+            c.topic,
+            c.schema_name.as_deref().unwrap_or("(none)"),
+            c.messages.len(),
+            a,
+            b
+        );
+    }
+    s
+}

@@ -1,0 +1,284 @@
+//! `report` on synthetic logs of known waves (issue 3): the estimators must return what was
+//! put in, within the tolerances the issue fixes.
+
+mod common;
+
+use common::*;
+use serde_json::Value;
+
+fn num(v: &Value, p: &str) -> f64 {
+    v.pointer(p).and_then(Value::as_f64).unwrap_or_else(|| {
+        panic!(
+            "{p} is not a number in {}",
+            serde_json::to_string_pretty(v).unwrap()
+        )
+    })
+}
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+#[test]
+fn incident_and_reflected_waves_with_noise_come_back() {
+    let dir = scratch("report_reflected");
+    let log = dir.join("wave.mcap");
+    let s = Synthetic::default();
+    s.write(&log, None);
+    let f = s.field();
+    let r = report_json(&log, &[]);
+    let gauges = r["gauges"].as_array().unwrap();
+    assert_eq!(gauges.len(), 3);
+    for g in gauges {
+        let name = g["name"].as_str().unwrap();
+        assert!(g["reason"].is_null(), "{name}: {}", g["reason"]);
+        let h = g["height"].as_f64().unwrap();
+        let t = g["period"].as_f64().unwrap();
+        eprintln!(
+            "{name}: H {h} (true {}), T {t} (true {})",
+            2.0 * f.a,
+            s.period
+        );
+        assert!(
+            rel(h, 2.0 * f.a) < 0.005,
+            "{name}: height {h} vs {}",
+            2.0 * f.a
+        );
+        assert!(
+            rel(t, s.period) < 0.005,
+            "{name}: period {t} vs {}",
+            s.period
+        );
+        let tp = g["period_spectral"].as_f64().unwrap();
+        assert!(rel(tp, s.period) < 0.01, "{name}: spectral period {tp}");
+        // The height error is against Eq. (15), which the synthetic wave misses by 10 % on purpose.
+        let e = g["height_error_pct"].as_f64().unwrap();
+        assert!(
+            (e - 100.0 * (s.a_factor - 1.0)).abs() < 0.5,
+            "{name}: height error {e} %"
+        );
+    }
+    let lm = num(&r, "/wavelength/measured");
+    eprintln!("wavelength {lm} (true {})", f.wavelength);
+    assert!(
+        rel(lm, f.wavelength) < 0.005,
+        "wavelength {lm} vs {}",
+        f.wavelength
+    );
+    assert!((num(&r, "/wavelength/theory") - s.theory().wavelength).abs() < 1e-12);
+    assert!((num(&r, "/wavelength/error_pct") - 2.0).abs() < 0.5);
+    let kr = num(&r, "/reflection/coefficient");
+    let hi = num(&r, "/reflection/incident_height");
+    eprintln!("reflection {kr} (true {}), incident H {hi}", s.r);
+    assert!(
+        (kr - s.r).abs() < 0.02,
+        "reflection coefficient {kr} vs {}",
+        s.r
+    );
+    assert!(rel(hi, 2.0 * f.a) < 0.005, "incident height {hi}");
+    assert!(rel(num(&r, "/reflection/reflected_height"), 2.0 * s.r * f.a) < 0.05);
+    assert!(r["reflection"]["method"]
+        .as_str()
+        .unwrap()
+        .contains("Mansard"));
+    // /surface: the same wave measured in x.
+    let ls = num(&r, "/wavelength/surface_measured");
+    eprintln!(
+        "surface wavelength {ls}, Eq.17 RMS/a {}",
+        r["eq17"]["rms_relative"]
+    );
+    assert!(rel(ls, f.wavelength) < 0.005, "surface wavelength {ls}");
+    // Eq. (17) at the theory's k: the 2 % longer wave drifts out of phase across the stretch,
+    // so the residual is well above the noise; the measured-k residual would be the noise.
+    assert!(num(&r, "/eq17/rms_relative") > 0.02);
+    // Energy budget: flap work P t, total 0.9 P t → 10 % dissipated; mass drifts 1e-6/s.
+    assert!((num(&r, "/energy/dissipated_pct_of_flap_work") - 10.0).abs() < 1e-6);
+    assert!((num(&r, "/energy/mass_drift_pct") - 100.0 * 1e-6 * s.duration).abs() < 1e-6);
+    assert!(r["decay"]["reason"].is_null());
+    assert!(num(&r, "/decay/pct_per_wavelength").abs() < 1.0);
+    assert_eq!(r["format_version"], "1");
+    assert_eq!(r["status"], "finished");
+}
+
+#[test]
+fn progressive_wave_alone_height_within_half_a_percent() {
+    let dir = scratch("report_progressive");
+    let log = dir.join("wave.mcap");
+    let s = Synthetic {
+        r: 0.0,
+        seed: 777,
+        ..Synthetic::default()
+    };
+    s.write(&log, None);
+    let f = s.field();
+    let r = report_json(&log, &[]);
+    for g in r["gauges"].as_array().unwrap() {
+        let h = g["height"].as_f64().unwrap();
+        assert!(
+            rel(h, 2.0 * f.a) < 0.005,
+            "{}: height {h} vs {}",
+            g["name"],
+            2.0 * f.a
+        );
+    }
+    let kr = num(&r, "/reflection/coefficient");
+    assert!(kr < 0.02, "no reflected wave, yet K_r = {kr}");
+    // Without reflection Eq. (17) with the measured k would fit to the noise; at the theory k it
+    // cannot, as above. The surface wavelength still comes back.
+    assert!(rel(num(&r, "/wavelength/surface_measured"), f.wavelength) < 0.005);
+}
+
+#[test]
+fn exact_theory_wave_fits_eq17_to_the_noise() {
+    let dir = scratch("report_eq17");
+    let log = dir.join("wave.mcap");
+    let s = Synthetic {
+        r: 0.0,
+        wavelength_factor: 1.0,
+        a_factor: 1.0,
+        seed: 99,
+        ..Synthetic::default()
+    };
+    s.write(&log, None);
+    let r = report_json(&log, &[]);
+    let q = num(&r, "/eq17/rms_relative");
+    // Residual = noise: 0.02 a RMS relative to a.
+    assert!((q - 0.02).abs() < 0.002, "Eq. 17 RMS/a {q}");
+    for g in r["gauges"].as_array().unwrap() {
+        assert!(g["height_error_pct"].as_f64().unwrap().abs() < 0.5);
+        assert!(g["period_error_pct"].as_f64().unwrap().abs() < 0.5);
+    }
+    assert!(num(&r, "/wavelength/error_pct").abs() < 0.5);
+}
+
+#[test]
+fn gauges_only_log_gives_gauge_results_and_reasons_for_the_rest() {
+    let dir = scratch("report_gauges_only");
+    let log = dir.join("gauges.mcap");
+    let s = Synthetic {
+        all_channels: false,
+        r: 0.0,
+        ..Synthetic::default()
+    };
+    s.write(&log, None);
+    let r = report_json(&log, &[]);
+    for g in r["gauges"].as_array().unwrap() {
+        assert!(g["height"].is_number() && g["period"].is_number(), "{g}");
+    }
+    assert!(r["wavelength"]["measured"].is_number());
+    for (value, reason) in [
+        ("/wavelength/surface_measured", "/wavelength/surface_reason"),
+        ("/eq17/rms_relative", "/eq17/reason"),
+        ("/energy/flap_work", "/energy/reason"),
+        ("/energy/flap_mean_power", "/energy/flap_reason"),
+    ] {
+        assert!(
+            r.pointer(value).unwrap().is_null(),
+            "{value} should be null"
+        );
+        let why = r
+            .pointer(reason)
+            .and_then(Value::as_str)
+            .unwrap_or_else(|| panic!("{reason} missing"));
+        assert!(why.contains("no /"), "{reason}: {why}");
+    }
+    // No `run` record: read as format 1, with a warning.
+    assert!(r["status"].is_null());
+    assert!(r["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|w| w.as_str().unwrap().contains("format_version")));
+}
+
+#[test]
+fn short_run_says_why_instead_of_printing_numbers() {
+    let dir = scratch("report_short");
+    let log = dir.join("short.mcap");
+    // 8 s: the front reaches x = 6 m after about 6.4 s, so no gauge window holds two periods.
+    let s = Synthetic {
+        duration: 8.0,
+        ..Synthetic::default()
+    };
+    s.write(&log, None);
+    let o = analyze(&["report", log.to_str().unwrap(), "--json"]);
+    let r: Value = serde_json::from_slice(&o.stdout).unwrap();
+    for g in r["gauges"].as_array().unwrap() {
+        assert!(g["height"].is_null());
+        assert!(
+            g["reason"].as_str().unwrap().contains("window"),
+            "{}",
+            g["reason"]
+        );
+    }
+    assert!(r["reflection"]["coefficient"].is_null());
+    assert!(r["reflection"]["reason"]
+        .as_str()
+        .unwrap()
+        .contains("too short"));
+    assert!(r["wavelength"]["measured"].is_null() && r["wavelength"]["reason"].is_string());
+    // Energy is still measured, so the analysis as a whole did not fail.
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+}
+
+#[test]
+fn window_override_replaces_the_case_window() {
+    let dir = scratch("report_window");
+    let log = dir.join("wave.mcap");
+    Synthetic::default().write(&log, None);
+    let r = report_json(&log, &["--window", "10:15"]);
+    for g in r["gauges"].as_array().unwrap() {
+        assert_eq!(g["window"], serde_json::json!([10.0, 15.0]));
+        assert_eq!(g["window_source"], "override");
+    }
+    let o = analyze(&["report", log.to_str().unwrap(), "--window", "5:3"]);
+    assert_eq!(code(&o), 2);
+}
+
+#[test]
+fn table_and_plots() {
+    let dir = scratch("report_plots");
+    let log = dir.join("wave.mcap");
+    Synthetic::default().write(&log, None);
+    let plots = dir.join("plots");
+    let o = analyze(&[
+        "report",
+        log.to_str().unwrap(),
+        "--plots",
+        plots.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let out = stdout(&o);
+    assert!(
+        out.contains("W1") && out.contains("reflection: K_r"),
+        "{out}"
+    );
+    let mut names: Vec<String> = std::fs::read_dir(&plots)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    assert_eq!(
+        names,
+        [
+            "energy.svg",
+            "gauge_W1.svg",
+            "gauge_W2.svg",
+            "gauge_W3.svg",
+            "surface.svg",
+            "transfer.svg"
+        ]
+    );
+    for n in names {
+        let text = std::fs::read_to_string(plots.join(&n)).unwrap();
+        assert!(
+            text.starts_with("<svg") && text.trim_end().ends_with("</svg>"),
+            "{n} is not an SVG document"
+        );
+        assert!(
+            text.contains("<polyline") || text.contains("<path"),
+            "{n} draws no line"
+        );
+        assert!(text.contains("<text"), "{n} has no text");
+    }
+}
