@@ -28,8 +28,9 @@ pub fn solve(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
         for row in col + 1..n {
             let f = a[row][col] / a[col][col];
             if f != 0.0 {
-                for k in col..n {
-                    a[row][k] -= f * a[col][k];
+                let (top, rest) = a.split_at_mut(row);
+                for (r, p) in rest[0][col..].iter_mut().zip(&top[col][col..]) {
+                    *r -= f * p;
                 }
                 b[row] -= f * b[col];
             }
@@ -100,7 +101,7 @@ pub struct HarmonicFit {
 /// from leaking into the first-harmonic amplitude that defines `height` (DESIGN.md §5).
 pub fn fit_harmonics(t: &[f64], y: &[f64], sigma: f64, n_harmonics: usize) -> Option<HarmonicFit> {
     let nb = 1 + 2 * n_harmonics;
-    if t.len() < 2 * nb || !(sigma > 0.0) {
+    if t.len() < 2 * nb || sigma.is_nan() || sigma <= 0.0 {
         return None;
     }
     let basis = |x: f64, row: &mut [f64]| {
@@ -166,7 +167,7 @@ pub fn zero_crossings(t: &[f64], y: &[f64], level: f64) -> Option<ZeroCrossings>
     }
     let d: Vec<f64> = y.iter().map(|v| v - level).collect();
     let rms = (d.iter().map(|v| v * v).sum::<f64>() / d.len() as f64).sqrt();
-    if !(rms > 0.0) {
+    if rms.is_nan() || rms <= 0.0 {
         return None;
     }
     let band = 0.2 * rms;
@@ -277,7 +278,7 @@ pub fn spectral_peak(t: &[f64], y: &[f64]) -> Option<f64> {
         return None;
     }
     let dur = t[t.len() - 1] - t[0];
-    if !(dur > 0.0) {
+    if dur.is_nan() || dur <= 0.0 {
         return None;
     }
     let mean = y.iter().sum::<f64>() / y.len() as f64;

@@ -601,7 +601,7 @@ fn wavelength_from_phases(
         phases = unwrap(line.0, line.1);
     }
     let k = line.1;
-    if !(k > 0.0) {
+    if k.is_nan() || k <= 0.0 {
         out.reason = Some("the phase does not increase along the tank: no progressive wave".into());
         return out;
     }

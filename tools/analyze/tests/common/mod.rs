@@ -184,21 +184,18 @@ impl WaveField {
 }
 
 /// The resolved case JSON (every preset value written out, as the solver logs it).
-pub fn case_json(
-    name: &str,
-    depth: f64,
-    length: f64,
-    amplitude: f64,
-    period: f64,
-    ramp: f64,
-    duration: f64,
-    gauges: &[(&str, f64)],
-) -> Value {
+pub fn case_json(s: &Synthetic) -> Value {
+    let (depth, length) = (s.depth, s.length);
+    let gauges: Vec<Value> = s
+        .gauges
+        .iter()
+        .map(|(n, x)| json!({"name": n, "x": x}))
+        .collect();
     json!({
-        "name": name,
+        "name": "synthetic",
         "description": "synthetic log written by the analyzer's tests",
         "tank": {"length": length, "height": 2.0 * depth, "water_depth": depth},
-        "wavemaker": {"kind": "flap", "amplitude": amplitude, "period": period, "ramp": ramp},
+        "wavemaker": {"kind": "flap", "amplitude": s.amplitude, "period": s.period, "ramp": s.ramp},
         "resolution": {"dp": depth / 20.0},
         "scheme": "paper",
         "physics": {
@@ -209,8 +206,8 @@ pub fn case_json(
             "boundary": {"kind": "penalty", "kp": 2e6, "kd": 100.0},
             "integrator": "leapfrog", "cfl": 0.2
         },
-        "duration": duration,
-        "gauges": gauges.iter().map(|(n, x)| json!({"name": n, "x": x})).collect::<Vec<_>>(),
+        "duration": s.duration,
+        "gauges": gauges,
         "output": {"gauge_rate": 50.0, "surface_rate": 10.0, "snapshot_rate": 0.5, "energy_rate": 10.0, "flush_interval": 2.0}
     })
 }
@@ -283,17 +280,7 @@ impl Synthetic {
         let field = self.field();
         let mut rng = Rng::new(self.seed);
         let noise = self.noise * field.a;
-        let g: Vec<(&str, f64)> = self.gauges.iter().map(|(n, x)| (n.as_str(), *x)).collect();
-        let case = case_json(
-            "synthetic",
-            self.depth,
-            self.length,
-            self.amplitude,
-            self.period,
-            self.ramp,
-            self.duration,
-            &g,
-        );
+        let case = case_json(self);
         let mut w = LogWriter::create(path);
         if self.all_channels {
             w.run("running", 0.0);
