@@ -108,6 +108,7 @@ pub struct Eq17Out {
     pub amplitude: Option<f64>,
     pub rms_relative: Option<f64>,
     pub rms_relative_shallow: Option<f64>,
+    pub rms_relative_measured_k: Option<f64>,
     pub points: usize,
     pub profiles: usize,
     pub reason: Option<String>,
@@ -450,14 +451,19 @@ fn analyse_gauge(
     out.window = Some([t0, t1]);
     let win = Some((t0, t1));
     if t1 <= t0 {
-        return fail(
-            out,
+        let why = if w0 >= w1 {
             format!(
-                "the analysis window [{w0:.3}, {w1:.3}] s lies outside the data ({data0:.3} to {data1:.3} s){}",
-                if w0 >= w1 { ": the tank is too short for the front to settle before reflections return" } else { "" }
-            ),
-            win,
-        );
+                "the analysis window [{w0:.3}, {w1:.3}] s closes before it opens: reflections return \
+                 before the front has settled at this gauge"
+            )
+        } else if w0 >= data1 {
+            format!(
+                "the run is too short: it ends at {data1:.3} s, before the analysis window [{w0:.3}, {w1:.3}] s opens"
+            )
+        } else {
+            format!("the analysis window [{w0:.3}, {w1:.3}] s lies outside the data ({data0:.3} to {data1:.3} s)")
+        };
+        return fail(out, why, win);
     }
     let (ts, ys, dry) = in_window(t, eta, t0, t1);
     out.samples = ts.len() + dry;
@@ -928,7 +934,10 @@ fn surface_analysis(
                 lo = c;
             }
         }
-        let l = 2.0 * PI / (0.5 * (lo + hi));
+        let k_best = 0.5 * (lo + hi);
+        eq.rms_relative_measured_k =
+            fit_k(k_best).and_then(|(a3, _, _, r3)| (a3 > 0.0).then(|| r3 / a3));
+        let l = 2.0 * PI / k_best;
         (Some(l), pct(l, th.wavelength), None)
     };
     let snapshot = best.map(|(_, i)| {
@@ -1093,10 +1102,11 @@ pub fn table(r: &Report) -> String {
     let _ = match &q.reason {
         None => writeln!(
             s,
-            "Eq. 17: a {} m, RMS/a {} (shallow-water k: {}), {} points in {} profiles",
+            "Eq. 17: a {} m, RMS/a {} (shallow-water k: {}; measured k: {}), {} points in {} profiles",
             fmt(q.amplitude, 5),
             fmt(q.rms_relative, 4),
             fmt(q.rms_relative_shallow, 4),
+            fmt(q.rms_relative_measured_k, 4),
             q.points,
             q.profiles
         ),

@@ -90,7 +90,14 @@ fn incident_and_reflected_waves_with_noise_come_back() {
     assert!(rel(ls, f.wavelength) < 0.005, "surface wavelength {ls}");
     // Eq. (17) at the theory's k: the 2 % longer wave drifts out of phase across the stretch,
     // so the residual is well above the noise; the measured-k residual would be the noise.
-    assert!(num(&r, "/eq17/rms_relative") > 0.02);
+    assert!(num(&r, "/eq17/rms_relative") > 0.05);
+    // At the measured k only the reflected wave (absent in the fitted stretch) and the noise
+    // remain: the residual is the 2 % noise.
+    let qm = num(&r, "/eq17/rms_relative_measured_k");
+    assert!(
+        (qm - 0.02).abs() < 0.002,
+        "Eq. 17 RMS/a at the measured k: {qm}"
+    );
     // Energy budget: flap work P t, total 0.9 P t → 10 % dissipated; mass drifts 1e-6/s.
     assert!((num(&r, "/energy/dissipated_pct_of_flap_work") - 10.0).abs() < 1e-6);
     assert!((num(&r, "/energy/mass_drift_pct") - 100.0 * 1e-6 * s.duration).abs() < 1e-6);
