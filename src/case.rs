@@ -228,10 +228,7 @@ impl Physics {
                 kind: DensityDiffusionKind::None,
                 delta: 0.0,
             },
-            boundary: Boundary::Penalty {
-                kp: 2e6,
-                kd: 100.0,
-            },
+            boundary: Boundary::Penalty { kp: 2e6, kd: 100.0 },
             integrator: IntegratorName::Symplectic,
             cfl: 0.2,
         }
@@ -256,10 +253,7 @@ impl Physics {
                 kind: DensityDiffusionKind::Fourtakas,
                 delta: 0.1,
             },
-            boundary: Boundary::Penalty {
-                kp: 2e6,
-                kd: 100.0,
-            },
+            boundary: Boundary::Penalty { kp: 2e6, kd: 100.0 },
             integrator: IntegratorName::Symplectic,
             cfl: 0.2,
         }
@@ -396,11 +390,17 @@ impl Case {
             );
         }
         if t.length / dp > 20_000.0 || t.height / dp > 20_000.0 {
-            return field("resolution.dp", "is too small for the tank (over 20000 particles across)");
+            return field(
+                "resolution.dp",
+                "is too small for the tank (over 20000 particles across)",
+            );
         }
         if let Some(w) = self.wavemaker {
             if !(w.amplitude >= 0.0 && w.amplitude.is_finite()) {
-                return field("wavemaker.amplitude", format!("must be ≥ 0 (got {})", w.amplitude));
+                return field(
+                    "wavemaker.amplitude",
+                    format!("must be ≥ 0 (got {})", w.amplitude),
+                );
             }
             if w.amplitude >= h {
                 return field(
@@ -425,20 +425,30 @@ impl Case {
                     .chars()
                     .all(|c| c.is_ascii_alphanumeric() || "-_".contains(c))
             {
-                return field(&name, "must be a non-empty name of letters, digits, '-' and '_'");
+                return field(
+                    &name,
+                    "must be a non-empty name of letters, digits, '-' and '_'",
+                );
             }
             if self.gauges[..i].iter().any(|o| o.name == g.name) {
                 return field(&name, format!("'{}' is used twice", g.name));
             }
             let xf = format!("gauges[{i}].x");
-            if !(g.x > 0.0 && g.x < self.water_end()) || !g.x.is_finite() {
+            if !(g.x > 0.0 && g.x < self.water_end() && g.x.is_finite()) {
                 return field(
                     &xf,
-                    format!("must lie inside the water, 0 < x < {} (got {})", self.water_end(), g.x),
+                    format!(
+                        "must lie inside the water, 0 < x < {} (got {})",
+                        self.water_end(),
+                        g.x
+                    ),
                 );
             }
             if self.bed_height(g.x) >= h {
-                return field(&xf, format!("is on the dry part of the beach (x = {})", g.x));
+                return field(
+                    &xf,
+                    format!("is on the dry part of the beach (x = {})", g.x),
+                );
             }
         }
         let o = &self.output;
@@ -455,7 +465,10 @@ impl Case {
             ("output.snapshot_rate", o.snapshot_rate),
         ] {
             if rate > 10_000.0 {
-                return field(name, format!("must be at most 10000 per second (got {rate})"));
+                return field(
+                    name,
+                    format!("must be at most 10000 per second (got {rate})"),
+                );
             }
         }
         if let Some(dx) = o.surface_dx {
@@ -530,7 +543,12 @@ fn positive(name: &str, v: f64) -> Result<(), CaseError> {
 
 /// `lo < v < hi`, or `lo ≤ v ≤ hi` when `closed`.
 fn in_range(name: &str, v: f64, lo: f64, hi: f64, closed: bool) -> Result<(), CaseError> {
-    let ok = v.is_finite() && if closed { v >= lo && v <= hi } else { v > lo && v < hi };
+    let ok = v.is_finite()
+        && if closed {
+            v >= lo && v <= hi
+        } else {
+            v > lo && v < hi
+        };
     if ok {
         Ok(())
     } else if closed {
@@ -679,12 +697,7 @@ pub fn apply_set(case: &mut Value, set: &str) -> Result<(), CaseError> {
                 }
                 item
             }
-            _ => {
-                return bad(&format!(
-                    "'{}' is not an object",
-                    keys[..i].join(".")
-                ))
-            }
+            _ => return bad(&format!("'{}' is not an object", keys[..i].join("."))),
         };
     }
     Ok(())

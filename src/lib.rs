@@ -6,6 +6,21 @@
 //! ([`log_writer`]) whose message types live in [`messages`].
 
 pub mod case;
+pub mod check;
+pub mod cli;
+pub mod energy;
+pub mod eos;
 pub mod error;
+pub mod geometry;
+pub mod kernel;
+pub mod log_writer;
 pub mod messages;
+pub mod neighbours;
+pub mod particles;
+pub mod physics;
+pub mod run;
+pub mod simulation;
+pub mod surface;
 pub mod theory;
+pub mod utc;
+pub mod wavemaker;

@@ -1,0 +1,80 @@
+//! The energy budget per metre of tank width (DESIGN.md §3 `/energy`).
+//!
+//! kinetic + potential + internal + wall changes only by the flap's work and by dissipation
+//! (viscosity, the penalty damper, density diffusion), so flap_work − Δtotal ≥ 0 is the energy
+//! dissipated, and a negative value flags a scheme that creates energy.
+
+use crate::eos::Tait;
+use crate::geometry::TankWalls;
+use crate::messages::Energy;
+use crate::particles::Particles;
+use crate::physics::penalty::Penalty;
+
+/// Energy terms of the current state, each summed in particle-id order so the sums are
+/// the same bits whatever the thread count or memory order.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EnergyTerms {
+    pub kinetic: f64,
+    /// Σ m g y (absolute; the log reports it relative to t = 0).
+    pub potential_abs: f64,
+    pub internal: f64,
+    pub wall: f64,
+    pub mass: f64,
+    /// Moment of the water on the flap about the hinge, N·m per m, + in the +angle sense.
+    pub flap_moment: f64,
+}
+
+/// Sum the energy terms and the flap moment of the particles against the walls.
+pub fn measure(
+    p: &Particles,
+    eos: &Tait,
+    gravity: f64,
+    walls: &TankWalls,
+    penalty: &Penalty,
+) -> EnergyTerms {
+    // Per-particle terms scattered into id order, then summed sequentially.
+    let mut by_id = vec![[0.0f64; 6]; p.len()];
+    for i in 0..p.len() {
+        let m = p.mass[i];
+        let c = penalty.contact(walls, p.x[i], p.y[i], p.vx[i], p.vy[i]);
+        by_id[p.id[i] as usize] = [
+            0.5 * m * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i]),
+            m * gravity * p.y[i],
+            m * eos.internal_energy(p.rho[i]),
+            m * c.energy_per_mass,
+            m,
+            m * c.flap_moment_per_mass,
+        ];
+    }
+    let mut s = [0.0f64; 6];
+    for row in &by_id {
+        for k in 0..6 {
+            s[k] += row[k];
+        }
+    }
+    EnergyTerms {
+        kinetic: s[0],
+        potential_abs: s[1],
+        internal: s[2],
+        wall: s[3],
+        mass: s[4],
+        flap_moment: s[5],
+    }
+}
+
+impl EnergyTerms {
+    /// The `/energy` message, with potential energy relative to `potential0` (its value at t = 0).
+    pub fn message(&self, t: f64, potential0: f64, flap_work: f64) -> Energy {
+        let potential = self.potential_abs - potential0;
+        Energy {
+            t,
+            kinetic: self.kinetic,
+            potential,
+            internal: self.internal,
+            wall: self.wall,
+            flap_work,
+            total: self.kinetic + potential + self.internal + self.wall,
+            mass: self.mass,
+        }
+    }
+}

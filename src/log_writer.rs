@@ -1,0 +1,218 @@
+//! The MCAP log of DESIGN.md §3: json messages with jsonschema schemas, zstd chunks, channels
+//! registered up front, the `case` and `run` metadata, and chunks flushed every few seconds of
+//! wall time so a killed run keeps all but its last moments.
+
+use std::collections::{BTreeMap, HashMap};
+use std::fs::File;
+use std::io::{BufWriter, Seek, Write};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use mcap::records::{MessageHeader, Metadata};
+use mcap::{Compression, WriteOptions, Writer};
+use serde::Serialize;
+
+use crate::case::Case;
+use crate::messages::{self, Schema};
+
+/// How a run ended, as the `run` metadata's `status`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RunStatus {
+    Running,
+    Finished,
+    Interrupted,
+    Failed,
+}
+
+impl RunStatus {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            RunStatus::Running => "running",
+            RunStatus::Finished => "finished",
+            RunStatus::Interrupted => "interrupted",
+            RunStatus::Failed => "failed",
+        }
+    }
+}
+
+/// Facts about the run for the `run` metadata record.
+#[derive(Debug, Clone)]
+pub struct RunInfo {
+    pub started_utc: String,
+    pub threads: usize,
+    pub command: String,
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum LogError {
+    #[error("cannot write log {path}: {source}")]
+    Io {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("cannot write log {path}: {source}")]
+    Mcap {
+        path: PathBuf,
+        source: mcap::McapError,
+    },
+}
+
+/// A run's MCAP log being written.
+pub struct LogWriter<W: Write + Seek = BufWriter<File>> {
+    writer: Writer<W>,
+    path: PathBuf,
+    channels: HashMap<String, u16>,
+    sequence: u32,
+    info: RunInfo,
+    last_flush: Instant,
+    flush_interval: Duration,
+}
+
+impl LogWriter {
+    /// Create the log at `path` (refusing to overwrite unless `force`) and register every channel.
+    pub fn create(path: &Path, force: bool, case: &Case, info: RunInfo) -> Result<Self, LogError> {
+        let io = |source| LogError::Io {
+            path: path.to_path_buf(),
+            source,
+        };
+        let file = if force {
+            File::create(path)
+        } else {
+            File::options().write(true).create_new(true).open(path)
+        }
+        .map_err(io)?;
+        Self::new(BufWriter::new(file), path, case, info)
+    }
+}
+
+impl<W: Write + Seek> LogWriter<W> {
+    pub fn new(w: W, path: &Path, case: &Case, info: RunInfo) -> Result<Self, LogError> {
+        let mc = |source| LogError::Mcap {
+            path: path.to_path_buf(),
+            source,
+        };
+        let writer = WriteOptions::new()
+            .compression(Some(Compression::Zstd))
+            .profile("")
+            .library(format!("wavetank {}", env!("CARGO_PKG_VERSION")))
+            .chunk_size(Some(1 << 20))
+            .create(w)
+            .map_err(mc)?;
+        let mut log = LogWriter {
+            writer,
+            path: path.to_path_buf(),
+            channels: HashMap::new(),
+            sequence: 0,
+            info,
+            last_flush: Instant::now(),
+            flush_interval: Duration::from_secs_f64(case.output.flush_interval),
+        };
+        for g in &case.gauges {
+            let mut meta = BTreeMap::new();
+            meta.insert("x".to_string(), format!("{}", g.x));
+            log.channel::<messages::Gauge>(&messages::gauge_topic(&g.name), meta)?;
+        }
+        log.channel::<messages::Surface>(messages::TOPIC_SURFACE, BTreeMap::new())?;
+        log.channel::<messages::Flap>(messages::TOPIC_FLAP, BTreeMap::new())?;
+        log.channel::<messages::Energy>(messages::TOPIC_ENERGY, BTreeMap::new())?;
+        log.channel::<messages::Solver>(messages::TOPIC_SOLVER, BTreeMap::new())?;
+        log.channel::<messages::PointCloud>(messages::TOPIC_PARTICLES, BTreeMap::new())?;
+        log.channel::<messages::Log>(messages::TOPIC_EVENTS, BTreeMap::new())?;
+        let mut case_meta = BTreeMap::new();
+        case_meta.insert("json".to_string(), case.to_json_pretty());
+        log.metadata(messages::METADATA_CASE, case_meta)?;
+        log.write_run(RunStatus::Running, 0.0)?;
+        log.flush()?;
+        Ok(log)
+    }
+
+    fn mcap_err(&self, source: mcap::McapError) -> LogError {
+        LogError::Mcap {
+            path: self.path.clone(),
+            source,
+        }
+    }
+
+    fn channel<T: Schema>(
+        &mut self,
+        topic: &str,
+        meta: BTreeMap<String, String>,
+    ) -> Result<(), LogError> {
+        let schema = self
+            .writer
+            .add_schema(T::NAME, "jsonschema", T::JSON_SCHEMA.as_bytes())
+            .map_err(|e| self.mcap_err(e))?;
+        let id = self
+            .writer
+            .add_channel(schema, topic, "json", &meta)
+            .map_err(|e| self.mcap_err(e))?;
+        self.channels.insert(topic.to_string(), id);
+        Ok(())
+    }
+
+    fn metadata(&mut self, name: &str, metadata: BTreeMap<String, String>) -> Result<(), LogError> {
+        self.writer
+            .write_metadata(&Metadata {
+                name: name.to_string(),
+                metadata,
+            })
+            .map_err(|e| self.mcap_err(e))
+    }
+
+    /// The `run` record; the last one written wins.
+    fn write_run(&mut self, status: RunStatus, end_t: f64) -> Result<(), LogError> {
+        let mut m = BTreeMap::new();
+        m.insert("format_version".into(), messages::FORMAT_VERSION.into());
+        m.insert("version".into(), env!("CARGO_PKG_VERSION").into());
+        m.insert("started_utc".into(), self.info.started_utc.clone());
+        m.insert("threads".into(), self.info.threads.to_string());
+        m.insert("command".into(), self.info.command.clone());
+        m.insert("status".into(), status.as_str().into());
+        m.insert("end_t".into(), format!("{end_t}"));
+        self.metadata(messages::METADATA_RUN, m)
+    }
+
+    /// Write one message at simulation time `t` (log and publish time, ns).
+    pub fn write<T: Schema + Serialize>(
+        &mut self,
+        topic: &str,
+        t: f64,
+        msg: &T,
+    ) -> Result<(), LogError> {
+        let channel_id = *self
+            .channels
+            .get(topic)
+            .unwrap_or_else(|| panic!("topic {topic} was not registered"));
+        let data = serde_json::to_vec(msg).expect("messages always serialise");
+        let ns = messages::seconds_to_nanos(t);
+        self.sequence = self.sequence.wrapping_add(1);
+        self.writer
+            .write_to_known_channel(
+                &MessageHeader {
+                    channel_id,
+                    sequence: self.sequence,
+                    log_time: ns,
+                    publish_time: ns,
+                },
+                &data,
+            )
+            .map_err(|e| self.mcap_err(e))?;
+        if self.last_flush.elapsed() >= self.flush_interval {
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    /// End the current chunk and push it to the file.
+    pub fn flush(&mut self) -> Result<(), LogError> {
+        self.last_flush = Instant::now();
+        self.writer.flush().map_err(|e| self.mcap_err(e))
+    }
+
+    /// Record how the run ended and write the summary and footer.
+    pub fn finish(mut self, status: RunStatus, end_t: f64) -> Result<PathBuf, LogError> {
+        self.write_run(status, end_t)?;
+        self.writer.finish().map_err(|e| self.mcap_err(e))?;
+        Ok(self.path)
+    }
+}

@@ -1,0 +1,66 @@
+//! Particle state as a structure of arrays, kept sorted by neighbour-search cell.
+
+use crate::messages::particle_layout;
+
+/// What a particle is; the value is the `kind` field of the `/particles` cloud.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[repr(u8)]
+pub enum Kind {
+    Fluid = particle_layout::KIND_FLUID,
+}
+
+/// Positions, velocities, densities and masses, one array per quantity.
+#[derive(Debug, Clone, Default)]
+pub struct Particles {
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub vx: Vec<f64>,
+    pub vy: Vec<f64>,
+    pub rho: Vec<f64>,
+    pub mass: Vec<f64>,
+    /// Stable identity, the same particle in every snapshot.
+    pub id: Vec<u32>,
+}
+
+impl Particles {
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    pub fn push(&mut self, x: f64, y: f64, rho: f64, mass: f64) {
+        self.id.push(self.x.len() as u32);
+        self.x.push(x);
+        self.y.push(y);
+        self.vx.push(0.0);
+        self.vy.push(0.0);
+        self.rho.push(rho);
+        self.mass.push(mass);
+    }
+
+    /// Reorder every array by `order` (new index i holds old index order[i]), reusing `scratch`.
+    pub fn permute(&mut self, order: &[u32], scratch: &mut Vec<f64>) {
+        for a in [
+            &mut self.x,
+            &mut self.y,
+            &mut self.vx,
+            &mut self.vy,
+            &mut self.rho,
+            &mut self.mass,
+        ] {
+            scratch.clear();
+            scratch.extend(order.iter().map(|&o| a[o as usize]));
+            std::mem::swap(a, scratch);
+        }
+        let ids: Vec<u32> = order.iter().map(|&o| self.id[o as usize]).collect();
+        self.id = ids;
+    }
+
+    /// Total mass, summed in index order.
+    pub fn total_mass(&self) -> f64 {
+        self.mass.iter().sum()
+    }
+}

@@ -1,0 +1,96 @@
+//! The pair loop: every term of the scheme summed over one particle's neighbours, in gather
+//! form (each particle sums its own neighbours in a fixed order), so the result is identical
+//! whatever the thread count.
+
+use rayon::prelude::*;
+
+use super::continuity::continuity;
+use super::density_diffusion::DensityDiffusion;
+use super::momentum::pressure_coefficient;
+use super::penalty::Penalty;
+use super::viscosity::ViscousTerm;
+use crate::geometry::TankWalls;
+use crate::kernel::Kernel;
+use crate::neighbours::CellGrid;
+use crate::particles::Particles;
+
+/// Rates of change of one particle, and what it does to the walls.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Rate {
+    pub ax: f64,
+    pub ay: f64,
+    pub drho: f64,
+    /// Moment this particle exerts on the flap about the hinge, N·m per m.
+    pub flap_moment: f64,
+}
+
+/// Everything the pair loop needs besides the particles: the scheme's terms.
+#[derive(Debug, Clone, Copy)]
+pub struct Terms<K: Kernel> {
+    pub kernel: K,
+    pub viscosity: ViscousTerm,
+    pub diffusion: DensityDiffusion,
+    pub penalty: Penalty,
+    pub gravity: f64,
+}
+
+/// Compute the rate of every particle into `out`. `p_over_rho2[i]` = p_i/ρ_i² (precomputed).
+pub fn fluid_rates<K: Kernel>(
+    terms: &Terms<K>,
+    grid: &CellGrid,
+    walls: &TankWalls,
+    p: &Particles,
+    p_over_rho2: &[f64],
+    out: &mut Vec<Rate>,
+) {
+    let support2 = terms.kernel.support().powi(2);
+    (0..p.len())
+        .into_par_iter()
+        .map(|i| {
+            let (xi, yi) = (p.x[i], p.y[i]);
+            let (vxi, vyi) = (p.vx[i], p.vy[i]);
+            let rho_i = p.rho[i];
+            let mut r = Rate::default();
+            let (mut visc_x, mut visc_y) = (0.0, 0.0);
+            grid.for_each_near(xi, yi, |j| {
+                if j == i {
+                    return;
+                }
+                let rij = (xi - p.x[j], yi - p.y[j]);
+                let r2 = rij.0 * rij.0 + rij.1 * rij.1;
+                if r2 >= support2 || r2 == 0.0 {
+                    return;
+                }
+                let f = terms.kernel.grad_factor(r2.sqrt());
+                let grad = (rij.0 * f, rij.1 * f);
+                let vij = (vxi - p.vx[j], vyi - p.vy[j]);
+                let (m_j, rho_j) = (p.mass[j], p.rho[j]);
+                r.drho += continuity(m_j, vij, grad);
+                if terms.diffusion.is_active() {
+                    r.drho += terms
+                        .diffusion
+                        .term(rho_i, rho_j, rij.1, r2 * f, r2, m_j / rho_j);
+                }
+                let pi_ij = match terms.viscosity {
+                    ViscousTerm::Artificial(av) => av.pi(rij, vij, r2, rho_i, rho_j),
+                    ViscousTerm::Laminar(lv) => {
+                        let c = lv.coefficient(m_j, r2 * f, r2, rho_i, rho_j);
+                        visc_x += c * vij.0;
+                        visc_y += c * vij.1;
+                        0.0
+                    }
+                };
+                let c = pressure_coefficient(m_j, p_over_rho2[i], p_over_rho2[j], pi_ij);
+                r.ax -= c * grad.0;
+                r.ay -= c * grad.1;
+            });
+            r.ax += visc_x;
+            r.ay += visc_y - terms.gravity;
+            let wall = terms.penalty.contact(walls, xi, yi, vxi, vyi);
+            r.ax += wall.ax;
+            r.ay += wall.ay;
+            r.flap_moment = p.mass[i] * wall.flap_moment_per_mass;
+            r
+        })
+        .collect_into_vec(out);
+}

@@ -1,0 +1,464 @@
+//! A run: step the simulation, sample every channel on its own clock, write them to the log,
+//! show progress, and finish the log properly however the run ends.
+
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::{Duration, Instant};
+
+use base64::Engine;
+
+use crate::case::Case;
+use crate::energy;
+use crate::log_writer::{LogError, LogWriter, RunInfo, RunStatus};
+use crate::messages::{self, particle_layout, Pose, Time};
+use crate::simulation::{Instability, Simulation};
+use crate::surface::SurfaceProbe;
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
+    Finished,
+    /// Stopped by this signal number (SIGINT or SIGTERM).
+    Interrupted(i32),
+    Failed(Instability),
+}
+
+/// What the caller decides about a run.
+pub struct RunOptions<'a> {
+    pub out: &'a Path,
+    pub force: bool,
+    pub info: RunInfo,
+    /// Set by a signal handler to the signal number; 0 while running.
+    pub stop: &'a AtomicUsize,
+    pub progress: Progress,
+}
+
+/// How progress is shown.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Progress {
+    /// Nothing.
+    Quiet,
+    /// An indicatif bar (on a terminal).
+    Bar,
+    /// A plain line every ten seconds (not a terminal).
+    Lines,
+}
+
+/// The result of a run: how it ended, where its log is, and figures for the user.
+#[derive(Debug, Clone)]
+pub struct RunReport {
+    pub outcome: Outcome,
+    pub path: PathBuf,
+    pub end_t: f64,
+    pub steps: u64,
+    pub particles: usize,
+    pub wall_seconds: f64,
+}
+
+/// One channel's sampling clock: sample k is due at k / rate.
+#[derive(Debug, Clone, Copy)]
+struct Clock {
+    rate: f64,
+    next: u64,
+}
+
+impl Clock {
+    fn new(rate: f64) -> Self {
+        Self { rate, next: 0 }
+    }
+    fn due_time(&self) -> f64 {
+        if self.rate > 0.0 {
+            self.next as f64 / self.rate
+        } else {
+            f64::INFINITY
+        }
+    }
+    fn due(&self, t: f64) -> bool {
+        t >= self.due_time() - 1e-12
+    }
+    fn tick(&mut self, t: f64) {
+        while self.due(t) {
+            self.next += 1;
+        }
+    }
+}
+
+struct Clocks {
+    gauges: Clock,
+    surface: Clock,
+    energy: Clock,
+    snapshot: Clock,
+}
+
+impl Clocks {
+    fn next_time(&self) -> f64 {
+        [self.gauges, self.surface, self.energy, self.snapshot]
+            .iter()
+            .map(Clock::due_time)
+            .fold(f64::INFINITY, f64::min)
+    }
+}
+
+/// Run a validated case to its end, a signal, or an instability.
+pub fn run(case: &Case, opts: &RunOptions) -> Result<RunReport, LogError> {
+    let started = Instant::now();
+    let mut log = LogWriter::create(opts.out, opts.force, case, opts.info.clone())?;
+    let mut sim = Simulation::new(case);
+    let mut out = Sampler::new(&mut sim);
+    let o = case.output;
+    let mut clocks = Clocks {
+        gauges: Clock::new(o.gauge_rate),
+        surface: Clock::new(o.surface_rate),
+        energy: Clock::new(o.energy_rate),
+        snapshot: Clock::new(o.snapshot_rate),
+    };
+    let bar = ProgressView::new(opts.progress, case.duration);
+    let duration = case.duration;
+    out.sample_due(&mut sim, &mut clocks, &mut log, true)?;
+    let outcome = loop {
+        let signal = opts.stop.load(Ordering::Relaxed);
+        if signal != 0 {
+            break Outcome::Interrupted(signal as i32);
+        }
+        if sim.t >= duration - 1e-12 {
+            break Outcome::Finished;
+        }
+        // Land exactly on the next sample time (or the end), never overshoot it.
+        let target = clocks.next_time().min(duration);
+        let mut dt = sim.stable_dt();
+        let landing = sim.t + dt >= target - 1e-9 * dt;
+        if landing {
+            dt = target - sim.t;
+        } else if sim.t + 2.0 * dt > target {
+            dt = 0.5 * (target - sim.t);
+        }
+        if let Err(e) = sim.advance(dt) {
+            break Outcome::Failed(e);
+        }
+        if landing {
+            sim.t = target;
+        }
+        out.sample_due(&mut sim, &mut clocks, &mut log, false)?;
+        bar.update(&sim, started.elapsed());
+    };
+    bar.finish();
+    let status = match &outcome {
+        Outcome::Finished => RunStatus::Finished,
+        Outcome::Interrupted(_) => RunStatus::Interrupted,
+        Outcome::Failed(_) => RunStatus::Failed,
+    };
+    match &outcome {
+        Outcome::Failed(e) => {
+            out.event(&mut log, sim.t, messages::log_level::ERROR, &e.to_string())?;
+            out.final_samples(&mut sim, &clocks, &mut log)?;
+        }
+        Outcome::Interrupted(sig) => {
+            let msg = format!("stopped by signal {sig} at t = {:.4} s", sim.t);
+            out.event(&mut log, sim.t, messages::log_level::WARNING, &msg)?;
+            out.final_samples(&mut sim, &clocks, &mut log)?;
+        }
+        Outcome::Finished => out.final_samples(&mut sim, &clocks, &mut log)?,
+    }
+    let path = log.finish(status, sim.t)?;
+    Ok(RunReport {
+        outcome,
+        path,
+        end_t: sim.t,
+        steps: sim.step,
+        particles: sim.particles.len(),
+        wall_seconds: started.elapsed().as_secs_f64(),
+    })
+}
+
+/// Turns the simulation state into messages.
+struct Sampler {
+    potential0: f64,
+    /// (x, bed height) of every `/surface` grid point.
+    surface_x: Vec<(f64, f64)>,
+    surface_dx: f64,
+    /// (topic, x, bed height) of every gauge.
+    gauges: Vec<(String, f64, f64)>,
+    /// Last time each kind of sample was written, so the end does not write it twice.
+    last_energy: f64,
+    last_gauges: f64,
+    last_surface: f64,
+    last_snapshot: f64,
+}
+
+impl Sampler {
+    fn new(sim: &mut Simulation) -> Self {
+        let case = &sim.case;
+        let dx = case.output.surface_dx.unwrap_or(case.resolution.dp);
+        let n = (case.tank.length / dx).floor() as usize;
+        let surface_x = (0..n)
+            .map(|i| {
+                let x = (i as f64 + 0.5) * dx;
+                (x, case.bed_height(x))
+            })
+            .collect();
+        let gauges = case
+            .gauges
+            .iter()
+            .map(|g| (messages::gauge_topic(&g.name), g.x, case.bed_height(g.x)))
+            .collect();
+        let e = energy::measure(
+            &sim.particles,
+            &sim.eos,
+            case.physics.gravity,
+            &sim.walls(0.0),
+            &sim.penalty(),
+        );
+        Sampler {
+            potential0: e.potential_abs,
+            surface_x,
+            surface_dx: dx,
+            gauges,
+            last_energy: f64::NAN,
+            last_gauges: f64::NAN,
+            last_surface: f64::NAN,
+            last_snapshot: f64::NAN,
+        }
+    }
+
+    fn sample_due(
+        &mut self,
+        sim: &mut Simulation,
+        clocks: &mut Clocks,
+        log: &mut LogWriter,
+        first: bool,
+    ) -> Result<(), LogError> {
+        let t = sim.t;
+        if clocks.gauges.due(t) {
+            self.gauges(sim, log)?;
+            clocks.gauges.tick(t);
+        }
+        if clocks.surface.due(t) {
+            self.surface(sim, log)?;
+            clocks.surface.tick(t);
+        }
+        if clocks.energy.due(t) {
+            self.energy(sim, log)?;
+            clocks.energy.tick(t);
+        }
+        if clocks.snapshot.due(t) || (first && clocks.snapshot.rate == 0.0) {
+            self.snapshot(sim, log)?;
+            clocks.snapshot.tick(t);
+        }
+        Ok(())
+    }
+
+    /// The last values of every channel at the moment the run stops, unless just written.
+    fn final_samples(
+        &mut self,
+        sim: &mut Simulation,
+        _clocks: &Clocks,
+        log: &mut LogWriter,
+    ) -> Result<(), LogError> {
+        let t = sim.t;
+        if self.last_gauges != t {
+            self.gauges(sim, log)?;
+        }
+        if self.last_surface != t {
+            self.surface(sim, log)?;
+        }
+        if self.last_energy != t {
+            self.energy(sim, log)?;
+        }
+        if self.last_snapshot != t {
+            self.snapshot(sim, log)?;
+        }
+        Ok(())
+    }
+
+    fn probe<'a>(sim: &'a mut Simulation) -> SurfaceProbe<'a, crate::simulation::KernelChoice> {
+        let kernel = sim.kernel;
+        let step = sim.case.resolution.dp / 3.0;
+        let depth = sim.case.tank.water_depth;
+        let (grid, particles) = sim.neighbours();
+        SurfaceProbe {
+            kernel,
+            grid,
+            particles,
+            step,
+            depth,
+        }
+    }
+
+    fn gauges(&mut self, sim: &mut Simulation, log: &mut LogWriter) -> Result<(), LogError> {
+        let t = sim.t;
+        let points: Vec<(f64, f64)> = self.gauges.iter().map(|g| (g.1, g.2)).collect();
+        let eta = Self::probe(sim).elevations(&points);
+        for ((topic, _, _), eta) in self.gauges.iter().zip(eta) {
+            log.write(topic, t, &messages::Gauge { t, eta })?;
+        }
+        self.last_gauges = t;
+        Ok(())
+    }
+
+    fn surface(&mut self, sim: &mut Simulation, log: &mut LogWriter) -> Result<(), LogError> {
+        let t = sim.t;
+        let eta = Self::probe(sim).elevations(&self.surface_x);
+        let msg = messages::Surface {
+            t,
+            x0: self.surface_x.first().map_or(0.0, |p| p.0),
+            dx: self.surface_dx,
+            eta,
+        };
+        log.write(messages::TOPIC_SURFACE, t, &msg)?;
+        self.last_surface = t;
+        Ok(())
+    }
+
+    /// `/energy`, `/flap` and `/solver`, on the energy clock.
+    fn energy(&mut self, sim: &mut Simulation, log: &mut LogWriter) -> Result<(), LogError> {
+        let t = sim.t;
+        let flap = sim.flap_state(t);
+        let e = energy::measure(
+            &sim.particles,
+            &sim.eos,
+            sim.case.physics.gravity,
+            &sim.walls(t),
+            &sim.penalty(),
+        );
+        log.write(
+            messages::TOPIC_ENERGY,
+            t,
+            &e.message(t, self.potential0, sim.flap_work),
+        )?;
+        log.write(
+            messages::TOPIC_FLAP,
+            t,
+            &messages::Flap {
+                t,
+                angle: flap.angle,
+                displacement: flap.displacement,
+                angular_velocity: flap.angular_velocity,
+                moment: e.flap_moment,
+                power: -e.flap_moment * flap.angular_velocity,
+            },
+        )?;
+        log.write(
+            messages::TOPIC_SOLVER,
+            t,
+            &messages::Solver {
+                t,
+                step: sim.step,
+                dt: sim.dt,
+                max_speed: sim.max_speed(),
+                max_density_ratio: sim.max_density_ratio(),
+                particles: sim.particles.len() as u64,
+            },
+        )?;
+        self.last_energy = t;
+        Ok(())
+    }
+
+    /// `/particles`: every particle in id order, packed as [`particle_layout`].
+    fn snapshot(&mut self, sim: &mut Simulation, log: &mut LogWriter) -> Result<(), LogError> {
+        let t = sim.t;
+        let p = &sim.particles;
+        let stride = particle_layout::STRIDE as usize;
+        let mut data = vec![0u8; p.len() * stride];
+        for i in 0..p.len() {
+            let id = p.id[i];
+            let rec = &mut data[id as usize * stride..(id as usize + 1) * stride];
+            let floats = [
+                p.x[i],
+                p.y[i],
+                0.0,
+                p.vx[i],
+                p.vy[i],
+                sim.eos.pressure(p.rho[i]),
+                p.rho[i],
+            ];
+            for (k, v) in floats.iter().enumerate() {
+                rec[4 * k..4 * k + 4].copy_from_slice(&(*v as f32).to_le_bytes());
+            }
+            let io = particle_layout::ID_OFFSET as usize;
+            rec[io..io + 4].copy_from_slice(&id.to_le_bytes());
+            rec[particle_layout::KIND_OFFSET as usize] = particle_layout::KIND_FLUID;
+        }
+        let msg = messages::PointCloud {
+            timestamp: Time::from_seconds(t),
+            frame_id: "tank".into(),
+            pose: Pose::IDENTITY,
+            point_stride: particle_layout::STRIDE,
+            fields: particle_layout::fields(),
+            data: base64::engine::general_purpose::STANDARD.encode(&data),
+        };
+        log.write(messages::TOPIC_PARTICLES, t, &msg)?;
+        self.last_snapshot = t;
+        Ok(())
+    }
+
+    fn event(&self, log: &mut LogWriter, t: f64, level: u8, message: &str) -> Result<(), LogError> {
+        let msg = messages::Log {
+            timestamp: Time::from_seconds(t),
+            level,
+            message: message.to_string(),
+            name: "wavetank".into(),
+            file: file!().into(),
+            line: line!(),
+        };
+        log.write(messages::TOPIC_EVENTS, t, &msg)
+    }
+}
+
+/// Progress on stderr: a bar on a terminal, plain lines otherwise.
+struct ProgressView {
+    mode: Progress,
+    bar: Option<indicatif::ProgressBar>,
+    last_line: std::cell::Cell<Instant>,
+    duration: f64,
+}
+
+impl ProgressView {
+    fn new(mode: Progress, duration: f64) -> Self {
+        let bar = (mode == Progress::Bar).then(|| {
+            let b = indicatif::ProgressBar::new(1000);
+            b.set_style(
+                indicatif::ProgressStyle::with_template(
+                    "{bar:40} t = {msg} [{elapsed_precise} elapsed, ETA {eta}]",
+                )
+                .expect("a valid template"),
+            );
+            b
+        });
+        Self {
+            mode,
+            bar,
+            last_line: std::cell::Cell::new(Instant::now()),
+            duration,
+        }
+    }
+
+    fn update(&self, sim: &Simulation, elapsed: Duration) {
+        let frac = (sim.t / self.duration).clamp(0.0, 1.0);
+        let rate = sim.step as f64 / elapsed.as_secs_f64().max(1e-9);
+        let msg = format!("{:.3} / {:.3} s, {:.0} steps/s", sim.t, self.duration, rate);
+        match self.mode {
+            Progress::Quiet => {}
+            Progress::Bar => {
+                if sim.step.is_multiple_of(20) {
+                    if let Some(b) = &self.bar {
+                        b.set_position((frac * 1000.0) as u64);
+                        b.set_message(msg);
+                    }
+                }
+            }
+            Progress::Lines => {
+                if self.last_line.get().elapsed() >= Duration::from_secs(10) {
+                    self.last_line.set(Instant::now());
+                    let eta = elapsed.as_secs_f64() * (1.0 - frac) / frac.max(1e-9);
+                    eprintln!("t = {msg}, {:.0} % done, ETA {eta:.0} s", frac * 100.0);
+                }
+            }
+        }
+    }
+
+    fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}

@@ -1,0 +1,453 @@
+//! The solver state and its time stepping: the case's scheme resolved into physics terms, the
+//! particles, and the integrators (DESIGN.md §2 `integrator`).
+
+use rayon::prelude::*;
+
+use crate::case::{Boundary, Case, IntegratorName, KernelName, Viscosity};
+use crate::eos::Tait;
+use crate::geometry::{initial_particles, Tank, TankWalls};
+use crate::kernel::{CubicSpline, Kernel, WendlandC2};
+use crate::neighbours::CellGrid;
+use crate::particles::Particles;
+use crate::physics::density_diffusion::DensityDiffusion;
+use crate::physics::penalty::Penalty;
+use crate::physics::rates::{fluid_rates, Rate, Terms};
+use crate::physics::viscosity::{ArtificialViscosity, LaminarViscosity, ViscousTerm};
+use crate::wavemaker::{Flap, FlapState};
+
+/// The kernel chosen by the case. The pair loop is monomorphised per kernel; this enum only
+/// dispatches once per evaluation (and per sample for gauges).
+#[derive(Debug, Clone, Copy)]
+pub enum KernelChoice {
+    CubicSpline(CubicSpline),
+    WendlandC2(WendlandC2),
+}
+
+impl Kernel for KernelChoice {
+    fn w(&self, r: f64) -> f64 {
+        match self {
+            KernelChoice::CubicSpline(k) => k.w(r),
+            KernelChoice::WendlandC2(k) => k.w(r),
+        }
+    }
+    fn grad_factor(&self, r: f64) -> f64 {
+        match self {
+            KernelChoice::CubicSpline(k) => k.grad_factor(r),
+            KernelChoice::WendlandC2(k) => k.grad_factor(r),
+        }
+    }
+    fn support(&self) -> f64 {
+        match self {
+            KernelChoice::CubicSpline(k) => k.support(),
+            KernelChoice::WendlandC2(k) => k.support(),
+        }
+    }
+}
+
+/// Why a run cannot go on.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Instability {
+    pub step: u64,
+    pub t: f64,
+    /// The particle's stable id.
+    pub particle: u32,
+    pub cause: String,
+}
+
+impl std::fmt::Display for Instability {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "unstable at step {}, t = {:.6} s, particle {}: {}",
+            self.step, self.t, self.particle, self.cause
+        )
+    }
+}
+
+/// Densities outside this band of ρ0 mean the weakly compressible model has broken down.
+const DENSITY_BAND: (f64, f64) = (0.7, 1.3);
+/// A time step below this fraction of the first one has collapsed.
+const DT_COLLAPSE: f64 = 1e-4;
+/// Particles are put back in cell order every this many steps (memory locality only).
+const REORDER_EVERY: u64 = 16;
+
+/// Copies of the state at the start of a step, for the integrators.
+#[derive(Debug, Default)]
+struct Saved {
+    vx: Vec<f64>,
+    vy: Vec<f64>,
+    rho: Vec<f64>,
+    drho: Vec<f64>,
+}
+
+/// A running simulation.
+pub struct Simulation {
+    pub case: Case,
+    pub particles: Particles,
+    /// Simulated time, s.
+    pub t: f64,
+    pub step: u64,
+    /// The last time step taken, s.
+    pub dt: f64,
+    /// ∫ power dt so far, J per m.
+    pub flap_work: f64,
+    pub kernel: KernelChoice,
+    pub eos: Tait,
+    /// Smoothing length h', m.
+    pub h: f64,
+    penalty: Penalty,
+    viscosity: ViscousTerm,
+    diffusion: DensityDiffusion,
+    tank: Tank,
+    flap: Option<Flap>,
+    grid: CellGrid,
+    grid_current: bool,
+    rates: Vec<Rate>,
+    p_over_rho2: Vec<f64>,
+    saved: Saved,
+    scratch: Vec<f64>,
+    /// Flap power at the last evaluation, W per m.
+    last_power: f64,
+    /// Time-step limits that do not depend on the state (penalty spring, viscosity), s.
+    dt_fixed: f64,
+    first_dt: Option<f64>,
+}
+
+impl Simulation {
+    /// Build the tank and the particles of a resolved case, at rest at t = 0.
+    pub fn new(case: &Case) -> Self {
+        let ph = case.physics;
+        let dp = case.resolution.dp;
+        let h = ph.smoothing_length(dp);
+        let eos = Tait::new(ph.rho0, ph.sound_speed, ph.gamma);
+        let kernel = match ph.kernel {
+            KernelName::CubicSpline => KernelChoice::CubicSpline(CubicSpline::new(h)),
+            KernelName::WendlandC2 => KernelChoice::WendlandC2(WendlandC2::new(h)),
+        };
+        let Boundary::Penalty { kp, kd } = ph.boundary else {
+            unreachable!("Case::validate admits only the penalty boundary");
+        };
+        let penalty = Penalty {
+            kp,
+            kd,
+            contact_offset: 0.5 * dp,
+        };
+        // The spring has period 2π/√kp and little damping: resolve it with ten steps.
+        let mut dt_fixed = 0.1 * 2.0 * std::f64::consts::PI / kp.sqrt();
+        let viscosity = match ph.viscosity {
+            Viscosity::Artificial { alpha, beta, tau } => {
+                ViscousTerm::Artificial(ArtificialViscosity {
+                    alpha,
+                    beta,
+                    tau2: tau * tau,
+                    h,
+                    c: ph.sound_speed,
+                })
+            }
+            Viscosity::Laminar { nu } => {
+                if nu > 0.0 {
+                    dt_fixed = dt_fixed.min(0.125 * h * h / nu);
+                }
+                ViscousTerm::Laminar(LaminarViscosity {
+                    nu,
+                    eta2: 0.01 * h * h,
+                })
+            }
+        };
+        let diffusion = DensityDiffusion::new(
+            ph.density_diffusion.kind,
+            ph.density_diffusion.delta,
+            h,
+            ph.sound_speed,
+            ph.rho0,
+            ph.gravity,
+        );
+        let particles = initial_particles(case, &eos);
+        let support = kernel.support();
+        let lean = case
+            .wavemaker
+            .map_or(0.0, |w| w.amplitude / case.tank.water_depth)
+            * case.tank.height;
+        let grid = CellGrid::new(
+            -lean - support,
+            case.tank.length + support,
+            -support,
+            case.tank.height + support,
+            support,
+        );
+        let mut sim = Simulation {
+            case: case.clone(),
+            particles,
+            t: 0.0,
+            step: 0,
+            dt: 0.0,
+            flap_work: 0.0,
+            kernel,
+            eos,
+            h,
+            penalty,
+            viscosity,
+            diffusion,
+            tank: Tank::new(case),
+            flap: case.wavemaker.map(|w| Flap::new(&w, case.tank.water_depth)),
+            grid,
+            grid_current: false,
+            rates: Vec::new(),
+            p_over_rho2: Vec::new(),
+            saved: Saved::default(),
+            scratch: Vec::new(),
+            last_power: 0.0,
+            dt_fixed,
+            first_dt: None,
+        };
+        sim.last_power = sim.evaluate(0.0);
+        sim
+    }
+
+    /// The flap's state at time t (at rest without a wavemaker).
+    pub fn flap_state(&self, t: f64) -> FlapState {
+        self.flap.map_or(FlapState::AT_REST, |f| f.state(t))
+    }
+
+    /// The walls at time t.
+    pub fn walls(&self, t: f64) -> TankWalls {
+        self.tank.walls(self.flap_state(t))
+    }
+
+    pub fn penalty(&self) -> Penalty {
+        self.penalty
+    }
+
+    /// The neighbour grid binned at the current positions, with the particles it indexes.
+    pub fn neighbours(&mut self) -> (&CellGrid, &Particles) {
+        if !self.grid_current {
+            self.grid.bin(&self.particles.x, &self.particles.y);
+            self.grid_current = true;
+        }
+        (&self.grid, &self.particles)
+    }
+
+    /// Evaluate every rate at the current particle state and time t; returns the flap power.
+    fn evaluate(&mut self, t: f64) -> f64 {
+        let flap = self.flap_state(t);
+        let walls = self.tank.walls(flap);
+        self.grid.bin(&self.particles.x, &self.particles.y);
+        self.grid_current = true;
+        let eos = self.eos;
+        self.particles
+            .rho
+            .par_iter()
+            .map(|&rho| eos.pressure(rho) / (rho * rho))
+            .collect_into_vec(&mut self.p_over_rho2);
+        let (v, d, pen, g) = (
+            self.viscosity,
+            self.diffusion,
+            self.penalty,
+            self.case.physics.gravity,
+        );
+        match self.kernel {
+            KernelChoice::CubicSpline(kernel) => {
+                let terms = Terms {
+                    kernel,
+                    viscosity: v,
+                    diffusion: d,
+                    penalty: pen,
+                    gravity: g,
+                };
+                let (grid, p, por2) = (&self.grid, &self.particles, &self.p_over_rho2);
+                fluid_rates(&terms, grid, &walls, p, por2, &mut self.rates);
+            }
+            KernelChoice::WendlandC2(kernel) => {
+                let terms = Terms {
+                    kernel,
+                    viscosity: v,
+                    diffusion: d,
+                    penalty: pen,
+                    gravity: g,
+                };
+                let (grid, p, por2) = (&self.grid, &self.particles, &self.p_over_rho2);
+                fluid_rates(&terms, grid, &walls, p, por2, &mut self.rates);
+            }
+        }
+        // Summed in index order: deterministic.
+        let moment: f64 = self.rates.iter().map(|r| r.flap_moment).sum();
+        -moment * flap.angular_velocity
+    }
+
+    /// The time step the current state allows: the acoustic (CFL) and force limits
+    /// (Monaghan 1992), and the fixed limits of the boundary spring and viscosity.
+    pub fn stable_dt(&self) -> f64 {
+        let vmax2 = self
+            .particles
+            .vx
+            .iter()
+            .zip(&self.particles.vy)
+            .map(|(a, b)| a * a + b * b)
+            .fold(0.0, f64::max);
+        let amax2 = self
+            .rates
+            .iter()
+            .map(|r| r.ax * r.ax + r.ay * r.ay)
+            .fold(0.0, f64::max);
+        let cfl = self.case.physics.cfl;
+        let acoustic = self.h / (self.eos.c0 + vmax2.sqrt());
+        let force = (self.h / amax2.sqrt().max(1e-12)).sqrt();
+        (cfl * acoustic.min(force)).min(self.dt_fixed)
+    }
+
+    /// Advance by dt with the case's integrator; stops at the first sign of instability.
+    pub fn advance(&mut self, dt: f64) -> Result<(), Instability> {
+        if self.step.is_multiple_of(REORDER_EVERY) {
+            self.reorder();
+        }
+        match self.case.physics.integrator {
+            IntegratorName::Leapfrog => self.leapfrog(dt),
+            IntegratorName::Symplectic => self.symplectic(dt),
+        }
+        self.t += dt;
+        self.step += 1;
+        self.dt = dt;
+        self.grid_current = false;
+        let first = *self.first_dt.get_or_insert(dt);
+        self.check(dt, first)
+    }
+
+    /// Put the particles (and their current rates) in cell order.
+    fn reorder(&mut self) {
+        self.neighbours();
+        let order = self.grid.cell_order().to_vec();
+        self.particles.permute(&order, &mut self.scratch);
+        let rates: Vec<Rate> = order.iter().map(|&o| self.rates[o as usize]).collect();
+        self.rates = rates;
+        self.grid_current = false;
+    }
+
+    fn save_start(&mut self) {
+        let p = &self.particles;
+        let s = &mut self.saved;
+        s.vx.clone_from(&p.vx);
+        s.vy.clone_from(&p.vy);
+        s.rho.clone_from(&p.rho);
+        s.drho.clear();
+        s.drho.extend(self.rates.iter().map(|r| r.drho));
+    }
+
+    /// Kick-drift-kick velocity Verlet with one evaluation per step (Monaghan 2005 §10):
+    /// v½ = vⁿ + dt/2 aⁿ; xⁿ⁺¹ = xⁿ + dt v½; rates at xⁿ⁺¹ with the predicted v* = vⁿ + dt aⁿ,
+    /// ρ* = ρⁿ + dt Dⁿ; then vⁿ⁺¹ = v½ + dt/2 aⁿ⁺¹ and ρⁿ⁺¹ = ρⁿ + dt/2 (Dⁿ + Dⁿ⁺¹).
+    /// Second order; symplectic for position-only forces.
+    fn leapfrog(&mut self, dt: f64) {
+        self.save_start();
+        let p = &mut self.particles;
+        for (i, r) in self.rates.iter().enumerate() {
+            let vhx = p.vx[i] + 0.5 * dt * r.ax;
+            let vhy = p.vy[i] + 0.5 * dt * r.ay;
+            p.x[i] += dt * vhx;
+            p.y[i] += dt * vhy;
+            self.saved.vx[i] = vhx;
+            self.saved.vy[i] = vhy;
+            p.vx[i] += dt * r.ax;
+            p.vy[i] += dt * r.ay;
+            p.rho[i] += dt * r.drho;
+        }
+        let p0 = self.last_power;
+        let p1 = self.evaluate(self.t + dt);
+        let p = &mut self.particles;
+        let s = &self.saved;
+        for (i, r) in self.rates.iter().enumerate() {
+            p.vx[i] = s.vx[i] + 0.5 * dt * r.ax;
+            p.vy[i] = s.vy[i] + 0.5 * dt * r.ay;
+            p.rho[i] = s.rho[i] + 0.5 * dt * (s.drho[i] + r.drho);
+        }
+        self.flap_work += 0.5 * dt * (p0 + p1);
+        self.last_power = p1;
+    }
+
+    /// Symplectic position Verlet as in DualSPHysics (Leimkuhler & Matthews 2015; Domínguez
+    /// et al. 2022): rates at n, a half drift and kick to n+½, rates there, then
+    /// vⁿ⁺¹ = vⁿ + dt aⁿ⁺½, xⁿ⁺¹ = xⁿ⁺½ + dt/2 vⁿ⁺¹, ρⁿ⁺¹ = ρⁿ (2 − ε)/(2 + ε) with
+    /// ε = −Dⁿ⁺½/ρⁿ⁺½ dt. Two evaluations per step.
+    fn symplectic(&mut self, dt: f64) {
+        self.evaluate(self.t);
+        self.save_start();
+        let p = &mut self.particles;
+        for (i, r) in self.rates.iter().enumerate() {
+            p.x[i] += 0.5 * dt * p.vx[i];
+            p.y[i] += 0.5 * dt * p.vy[i];
+            p.vx[i] += 0.5 * dt * r.ax;
+            p.vy[i] += 0.5 * dt * r.ay;
+            p.rho[i] += 0.5 * dt * r.drho;
+        }
+        let power = self.evaluate(self.t + 0.5 * dt);
+        let p = &mut self.particles;
+        let s = &self.saved;
+        for (i, r) in self.rates.iter().enumerate() {
+            p.vx[i] = s.vx[i] + dt * r.ax;
+            p.vy[i] = s.vy[i] + dt * r.ay;
+            p.x[i] += 0.5 * dt * p.vx[i];
+            p.y[i] += 0.5 * dt * p.vy[i];
+            let eps = -r.drho / p.rho[i] * dt;
+            p.rho[i] = s.rho[i] * (2.0 - eps) / (2.0 + eps);
+        }
+        self.flap_work += dt * power;
+        self.last_power = power;
+    }
+
+    /// Non-finite values, particles out of the tank, densities out of band, a collapsed dt.
+    fn check(&self, dt: f64, first_dt: f64) -> Result<(), Instability> {
+        let p = &self.particles;
+        let fail = |i: usize, cause: String| Instability {
+            step: self.step,
+            t: self.t,
+            particle: p.id.get(i).copied().unwrap_or(0),
+            cause,
+        };
+        if dt < DT_COLLAPSE * first_dt {
+            return Err(fail(0, format!("time step collapsed to {dt:.3e} s")));
+        }
+        let tank = &self.case.tank;
+        let walls = self.walls(self.t);
+        let margin = self.h;
+        let (lo, hi) = DENSITY_BAND;
+        for i in 0..p.len() {
+            let (x, y) = (p.x[i], p.y[i]);
+            let finite = x.is_finite()
+                && y.is_finite()
+                && p.vx[i].is_finite()
+                && p.vy[i].is_finite()
+                && p.rho[i].is_finite();
+            if !finite {
+                return Err(fail(i, "non-finite position, velocity or density".into()));
+            }
+            if y > tank.height || walls.walls.iter().any(|w| w.penetration(x, y) > margin) {
+                return Err(fail(
+                    i,
+                    format!("particle left the tank at ({x:.4}, {y:.4}) m"),
+                ));
+            }
+            let ratio = p.rho[i] / self.eos.rho0;
+            if !(lo..=hi).contains(&ratio) {
+                return Err(fail(
+                    i,
+                    format!("density ratio {ratio:.4} outside [{lo}, {hi}]"),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Largest particle speed, m/s.
+    pub fn max_speed(&self) -> f64 {
+        let p = &self.particles;
+        p.vx.iter()
+            .zip(&p.vy)
+            .map(|(a, b)| a * a + b * b)
+            .fold(0.0, f64::max)
+            .sqrt()
+    }
+
+    /// Largest ρ/ρ0.
+    pub fn max_density_ratio(&self) -> f64 {
+        self.particles.rho.iter().fold(0.0, |m: f64, &r| m.max(r)) / self.eos.rho0
+    }
+}

@@ -1,0 +1,107 @@
+//! The bed-hinged flap of Eq. (7): x_d(y, t) = (y/h) A_f sin(σ t) r(t), hinge at (0, 0),
+//! with the smooth start r(t) = ½(1 − cos(π t / ramp)) of DESIGN.md §2.
+//! The flap is a straight plate, so its angle is θ = arctan(x_d(h, t) / h).
+
+use std::f64::consts::PI;
+
+use crate::case::Wavemaker;
+
+/// Kinematics of the flap at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FlapState {
+    /// Rotation about the hinge, rad, positive when the top leans toward +x.
+    pub angle: f64,
+    /// dθ/dt, rad/s.
+    pub angular_velocity: f64,
+    /// Horizontal displacement at the still-water level, m.
+    pub displacement: f64,
+}
+
+impl FlapState {
+    pub const AT_REST: FlapState = FlapState {
+        angle: 0.0,
+        angular_velocity: 0.0,
+        displacement: 0.0,
+    };
+
+    /// Unit normal of the flap pointing into the water: (cos θ, −sin θ).
+    pub fn normal(&self) -> (f64, f64) {
+        (self.angle.cos(), -self.angle.sin())
+    }
+}
+
+/// The prescribed flap motion.
+#[derive(Debug, Clone, Copy)]
+pub struct Flap {
+    amplitude: f64,
+    sigma: f64,
+    ramp: f64,
+    depth: f64,
+}
+
+impl Flap {
+    pub fn new(w: &Wavemaker, depth: f64) -> Self {
+        Self {
+            amplitude: w.amplitude,
+            sigma: 2.0 * PI / w.period,
+            ramp: w.ramp,
+            depth,
+        }
+    }
+
+    /// r(t) and dr/dt.
+    fn ramp(&self, t: f64) -> (f64, f64) {
+        if self.ramp > 0.0 && t < self.ramp {
+            let a = PI * t / self.ramp;
+            (0.5 * (1.0 - a.cos()), 0.5 * PI / self.ramp * a.sin())
+        } else {
+            (1.0, 0.0)
+        }
+    }
+
+    /// Flap state at time t.
+    pub fn state(&self, t: f64) -> FlapState {
+        let (r, dr) = self.ramp(t);
+        let s = (self.sigma * t).sin();
+        let c = (self.sigma * t).cos();
+        let xd = self.amplitude * s * r;
+        let dxd = self.amplitude * (self.sigma * c * r + s * dr);
+        let q = xd / self.depth;
+        FlapState {
+            angle: q.atan(),
+            angular_velocity: dxd / self.depth / (1.0 + q * q),
+            displacement: xd,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::case::WavemakerKind;
+
+    #[test]
+    fn follows_eq7_after_ramp_and_differentiates_consistently() {
+        let w = Wavemaker {
+            kind: WavemakerKind::Flap,
+            amplitude: 0.02,
+            period: 1.3,
+            ramp: 1.0,
+        };
+        let f = Flap::new(&w, 0.25);
+        for i in 0..300 {
+            let t = 0.013 * i as f64;
+            let s = f.state(t);
+            if t >= 1.0 {
+                let xd = 0.02 * (2.0 * PI * t / 1.3).sin();
+                assert!((s.displacement - xd).abs() < 1e-15);
+                assert!((s.angle - (xd / 0.25).atan()).abs() < 1e-15);
+            }
+            let e = 1e-6;
+            let fd = (f.state(t + e).angle - f.state((t - e).max(0.0)).angle)
+                / (t + e - (t - e).max(0.0));
+            assert!((fd - s.angular_velocity).abs() < 1e-6, "t={t}");
+        }
+        assert_eq!(f.state(0.0), FlapState::AT_REST);
+    }
+}

@@ -1,0 +1,87 @@
+//! A tank at rest (no wavemaker) must stay at rest: the physics the paper's scheme and the
+//! modern scheme both have to get right before any wave. Issue 2's test.
+
+use wavetank::case::Case;
+use wavetank::simulation::Simulation;
+
+fn rest_case(scheme: &str) -> Case {
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/cases/rest.json")).unwrap();
+    Case::from_json_with_sets(&text, &[format!("scheme={scheme}")]).unwrap()
+}
+
+fn run_to(sim: &mut Simulation, t_end: f64) {
+    while sim.t < t_end - 1e-12 {
+        let dt = sim.stable_dt().min(t_end - sim.t);
+        sim.advance(dt).unwrap_or_else(|e| panic!("{e}"));
+    }
+}
+
+/// Runs the rest tank for 2 s and checks containment, mass, hydrostatic pressure and stillness.
+fn check_rest(scheme: &str) {
+    let case = rest_case(scheme);
+    let mut sim = Simulation::new(&case);
+    let mass0 = sim.particles.total_mass();
+    run_to(&mut sim, 2.0);
+    let p = &sim.particles;
+    let (len, height, h) = (case.tank.length, case.tank.height, case.tank.water_depth);
+    let rho0 = case.physics.rho0;
+    let g = case.physics.gravity;
+    // No particle outside the tank (above `height` counts as outside).
+    for i in 0..p.len() {
+        assert!(
+            p.x[i] >= -1e-3 && p.x[i] <= len + 1e-3 && p.y[i] >= -1e-3 && p.y[i] <= height,
+            "{scheme}: particle {} at ({}, {}) left the tank",
+            p.id[i],
+            p.x[i],
+            p.y[i]
+        );
+    }
+    // Mass exactly conserved: the same particles with the same masses, summed in id order.
+    let mut by_id = vec![0.0; p.len()];
+    for i in 0..p.len() {
+        by_id[p.id[i] as usize] = p.mass[i];
+    }
+    assert_eq!(by_id.iter().sum::<f64>(), mass0, "{scheme}: mass changed");
+    // Bottom layer pressure, extrapolated to the bed along the hydrostatic gradient.
+    let dp = case.resolution.dp;
+    let bottom: Vec<usize> = (0..p.len()).filter(|&i| p.y[i] < dp).collect();
+    assert!(bottom.len() > 10);
+    let mean_bed: f64 = bottom
+        .iter()
+        .map(|&i| sim.eos.pressure(p.rho[i]) + rho0 * g * p.y[i])
+        .sum::<f64>()
+        / bottom.len() as f64;
+    let want = rho0 * g * h;
+    let err = (mean_bed - want) / want;
+    println!(
+        "{scheme}: bed pressure {mean_bed:.1} Pa vs ρ0 g h = {want:.1} Pa ({:+.2} %)",
+        err * 100.0
+    );
+    assert!(
+        err.abs() < 0.05,
+        "{scheme}: bed pressure off by {:.2} %",
+        err * 100.0
+    );
+    // Kinetic energy below 1e-3 of the column's potential energy ½ ρ0 g h² L.
+    let ke: f64 = (0..p.len())
+        .map(|i| 0.5 * p.mass[i] * (p.vx[i].powi(2) + p.vy[i].powi(2)))
+        .sum();
+    let pe = 0.5 * rho0 * g * h * h * len;
+    println!(
+        "{scheme}: KE/PE = {:.2e}, max |v| = {:.4} m/s",
+        ke / pe,
+        sim.max_speed()
+    );
+    assert!(ke < 1e-3 * pe, "{scheme}: KE/PE = {:.2e}", ke / pe);
+}
+
+#[test]
+fn paper_scheme_tank_stays_at_rest() {
+    check_rest("paper");
+}
+
+#[test]
+fn modern_scheme_tank_stays_at_rest() {
+    check_rest("modern");
+}
