@@ -289,3 +289,37 @@ fn table_and_plots() {
         assert!(text.contains("<text"), "{n} has no text");
     }
 }
+
+#[test]
+fn two_gauges_use_goda_and_suzuki() {
+    let dir = scratch("report_goda");
+    let log = dir.join("wave.mcap");
+    // 0.35 m apart = 0.19 λ: inside Goda & Suzuki's 0.05–0.45 λ.
+    let s = Synthetic {
+        gauges: vec![("A".into(), 6.0), ("B".into(), 6.35)],
+        r: 0.15,
+        seed: 4242,
+        ..Synthetic::default()
+    };
+    s.write(&log, None);
+    let r = report_json(&log, &[]);
+    assert!(r["reflection"]["method"].as_str().unwrap().contains("Goda"));
+    let kr = num(&r, "/reflection/coefficient");
+    assert!((kr - 0.15).abs() < 0.02, "K_r {kr}");
+    assert!(rel(num(&r, "/reflection/incident_height"), 2.0 * s.field().a) < 0.005);
+    // Half a wavelength apart the two-gauge method is singular: a reason, not a number.
+    let log2 = dir.join("half.mcap");
+    let lam = s.field().wavelength;
+    Synthetic {
+        gauges: vec![("A".into(), 6.0), ("B".into(), 6.0 + lam / 2.0)],
+        ..s.clone()
+    }
+    .write(&log2, None);
+    let r = report_json(&log2, &[]);
+    assert!(r["reflection"]["coefficient"].is_null());
+    assert!(
+        r["reflection"]["reason"].as_str().unwrap().contains("Goda"),
+        "{}",
+        r["reflection"]
+    );
+}
