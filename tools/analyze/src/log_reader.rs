@@ -389,7 +389,11 @@ fn read_linear(buf: &[u8], finished: bool) -> std::result::Result<Raw, McapError
     let mut raw = Raw::default();
     let mut fed = 0usize;
     // Bytes fed when the last record outside a half-read chunk completed.
-    let mut complete = 0usize;
+    let mut complete = if finished || buf.starts_with(MAGIC) {
+        MAGIC.len()
+    } else {
+        0
+    };
     let mut saw_data_end = false;
     let mut cut: Option<String> = None;
     loop {

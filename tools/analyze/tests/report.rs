@@ -323,3 +323,25 @@ fn two_gauges_use_goda_and_suzuki() {
         r["reflection"]
     );
 }
+
+#[test]
+fn a_dry_gauge_gets_a_reason_and_the_others_carry_on() {
+    let dir = scratch("report_dry");
+    let log = dir.join("wave.mcap");
+    let s = Synthetic {
+        dry: Some((2, 12.0)),
+        seed: 5,
+        ..Synthetic::default()
+    };
+    s.write(&log, None);
+    let r = report_json(&log, &[]);
+    let g = &r["gauges"].as_array().unwrap()[2];
+    assert!(g["height"].is_null());
+    assert!(g["reason"].as_str().unwrap().contains("dry"), "{g}");
+    assert!(g["dry_samples"].as_u64().unwrap() > 100);
+    assert_eq!(r["wavelength"]["gauges"], serde_json::json!(["W1", "W2"]));
+    assert!(rel(num(&r, "/wavelength/measured"), s.field().wavelength) < 0.005);
+    // The reflection window (after 12 s) sees W3 dry: two gauges remain, 0.35 m apart.
+    assert_eq!(r["reflection"]["gauges"], serde_json::json!(["W1", "W2"]));
+    assert!((num(&r, "/reflection/coefficient") - s.r).abs() < 0.02);
+}

@@ -234,6 +234,8 @@ pub struct Synthetic {
     /// Write /surface, /energy, /flap, /solver, /particles and `run` too (else gauges + case only).
     pub all_channels: bool,
     pub seed: u64,
+    /// Index of a gauge that is dry (`eta` null) from this time on, s.
+    pub dry: Option<(usize, f64)>,
 }
 
 impl Default for Synthetic {
@@ -254,6 +256,7 @@ impl Default for Synthetic {
             gauge_rate: 50.0,
             all_channels: true,
             seed: 12345,
+            dry: None,
         }
     }
 }
@@ -312,11 +315,9 @@ impl Synthetic {
                         eta += d;
                     }
                 }
-                w.write(
-                    &messages::gauge_topic(n),
-                    t,
-                    &messages::Gauge { t, eta: Some(eta) },
-                );
+                let dry = self.dry.is_some_and(|(dg, from)| dg == gi && t >= from);
+                let eta = (!dry).then_some(eta);
+                w.write(&messages::gauge_topic(n), t, &messages::Gauge { t, eta });
             }
             if self.all_channels && i % every_surface == 0 {
                 let eta = (0..nx)
