@@ -210,7 +210,7 @@ pub struct Physics {
 
 impl Physics {
     /// The seed paper's scheme. The paper leaves h'/dp and the integrator unstated; we take
-    /// h'/dp = 1.3 (a common choice for the cubic spline) and the symplectic integrator.
+    /// h'/dp = 1.3 (a common choice for the cubic spline) and kick-drift-kick leapfrog.
     pub fn paper() -> Self {
         Physics {
             kernel: KernelName::CubicSpline,
@@ -229,7 +229,7 @@ impl Physics {
                 delta: 0.0,
             },
             boundary: Boundary::Penalty { kp: 2e6, kd: 100.0 },
-            integrator: IntegratorName::Symplectic,
+            integrator: IntegratorName::Leapfrog,
             cfl: 0.2,
         }
     }
@@ -253,7 +253,7 @@ impl Physics {
                 kind: DensityDiffusionKind::Fourtakas,
                 delta: 0.1,
             },
-            boundary: Boundary::Penalty { kp: 2e6, kd: 100.0 },
+            boundary: Boundary::Adami,
             integrator: IntegratorName::Symplectic,
             cfl: 0.2,
         }
@@ -509,10 +509,11 @@ impl Case {
                 positive("physics.boundary.kp", kp)?;
                 in_range("physics.boundary.kd", kd, 0.0, 1e9, true)?;
             }
-            Boundary::Adami | Boundary::Mdbc => {
+            Boundary::Adami => {}
+            Boundary::Mdbc => {
                 return field(
                     "physics.boundary.kind",
-                    "only \"penalty\" is implemented so far (\"adami\" and \"mdbc\" are planned)",
+                    "\"mdbc\" is not implemented yet; use \"adami\" or \"penalty\"",
                 )
             }
         }

@@ -20,45 +20,43 @@ pub struct EnergyTerms {
     pub internal: f64,
     pub wall: f64,
     pub mass: f64,
-    /// Moment of the water on the flap about the hinge, N·m per m, + in the +angle sense.
-    pub flap_moment: f64,
 }
 
-/// Sum the energy terms and the flap moment of the particles against the walls.
+/// Sum the energy terms of the particles; `penalty` (with the walls) where the boundary
+/// stores spring energy.
 pub fn measure(
     p: &Particles,
     eos: &Tait,
     gravity: f64,
     walls: &TankWalls,
-    penalty: &Penalty,
+    penalty: Option<&Penalty>,
 ) -> EnergyTerms {
     // Per-particle terms scattered into id order, then summed sequentially.
-    let mut by_id = vec![[0.0f64; 6]; p.len()];
+    let mut by_id = vec![[0.0f64; 5]; p.len()];
     for i in 0..p.len() {
         let m = p.mass[i];
-        let c = penalty.contact(walls, p.x[i], p.y[i], p.vx[i], p.vy[i]);
+        let spring = penalty.map_or(0.0, |pen| {
+            pen.contact(walls, p.x[i], p.y[i], p.vx[i], p.vy[i])
+                .energy_per_mass
+        });
         by_id[p.id[i] as usize] = [
             0.5 * m * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i]),
             m * gravity * p.y[i],
             m * eos.internal_energy(p.rho[i]),
-            m * c.energy_per_mass,
+            m * spring,
             m,
-            m * c.flap_moment_per_mass,
         ];
     }
-    let mut s = [0.0f64; 6];
-    for row in &by_id {
-        for k in 0..6 {
-            s[k] += row[k];
-        }
-    }
+    let s = by_id.iter().fold([0.0f64; 5], |mut acc, row| {
+        acc.iter_mut().zip(row).for_each(|(a, v)| *a += v);
+        acc
+    });
     EnergyTerms {
         kinetic: s[0],
         potential_abs: s[1],
         internal: s[2],
         wall: s[3],
         mass: s[4],
-        flap_moment: s[5],
     }
 }
 

@@ -206,7 +206,7 @@ impl Sampler {
             &sim.eos,
             case.physics.gravity,
             &sim.walls(0.0),
-            &sim.penalty(),
+            sim.penalty().as_ref(),
         );
         Sampler {
             potential0: e.potential_abs,
@@ -318,8 +318,9 @@ impl Sampler {
             &sim.eos,
             sim.case.physics.gravity,
             &sim.walls(t),
-            &sim.penalty(),
+            sim.penalty().as_ref(),
         );
+        let moment = sim.flap_moment();
         log.write(
             messages::TOPIC_ENERGY,
             t,
@@ -333,8 +334,8 @@ impl Sampler {
                 angle: flap.angle,
                 displacement: flap.displacement,
                 angular_velocity: flap.angular_velocity,
-                moment: e.flap_moment,
-                power: -e.flap_moment * flap.angular_velocity,
+                moment,
+                power: -moment * flap.angular_velocity,
             },
         )?;
         log.write(

@@ -3,6 +3,7 @@
 
 use rayon::prelude::*;
 
+use crate::boundary::WallParticles;
 use crate::case::{Boundary, Case, IntegratorName, KernelName, Viscosity};
 use crate::eos::Tait;
 use crate::geometry::{initial_particles, Tank, TankWalls};
@@ -11,7 +12,7 @@ use crate::neighbours::CellGrid;
 use crate::particles::Particles;
 use crate::physics::density_diffusion::DensityDiffusion;
 use crate::physics::penalty::Penalty;
-use crate::physics::rates::{fluid_rates, Rate, Terms};
+use crate::physics::rates::{fluid_rates, Rate, Terms, WallTerm};
 use crate::physics::viscosity::{ArtificialViscosity, LaminarViscosity, ViscousTerm};
 use crate::wavemaker::{Flap, FlapState};
 
@@ -95,7 +96,10 @@ pub struct Simulation {
     pub eos: Tait,
     /// Smoothing length h', m.
     pub h: f64,
-    penalty: Penalty,
+    /// Algorithm 1's springs, when the boundary is `penalty`.
+    penalty: Option<Penalty>,
+    /// Wall particles, when the boundary is `adami`, with their neighbour grid.
+    wall_particles: Option<(WallParticles, CellGrid)>,
     viscosity: ViscousTerm,
     diffusion: DensityDiffusion,
     tank: Tank,
@@ -103,6 +107,9 @@ pub struct Simulation {
     grid: CellGrid,
     grid_current: bool,
     rates: Vec<Rate>,
+    /// Rates evaluated for a sample only (never fed back into the state).
+    sample_rates: Vec<Rate>,
+    pressure: Vec<f64>,
     p_over_rho2: Vec<f64>,
     saved: Saved,
     scratch: Vec<f64>,
@@ -124,16 +131,39 @@ impl Simulation {
             KernelName::CubicSpline => KernelChoice::CubicSpline(CubicSpline::new(h)),
             KernelName::WendlandC2 => KernelChoice::WendlandC2(WendlandC2::new(h)),
         };
-        let Boundary::Penalty { kp, kd } = ph.boundary else {
-            unreachable!("Case::validate admits only the penalty boundary");
+        let support = kernel.support();
+        let lean = case
+            .wavemaker
+            .map_or(0.0, |w| w.amplitude / case.tank.water_depth)
+            * case.tank.height;
+        let new_grid = || {
+            CellGrid::new(
+                -lean - support,
+                case.tank.length + support,
+                -support,
+                case.tank.height + support,
+                support,
+            )
         };
-        let penalty = Penalty {
-            kp,
-            kd,
-            contact_offset: 0.5 * dp,
+        let mut dt_fixed = f64::INFINITY;
+        let (penalty, wall_particles) = match ph.boundary {
+            Boundary::Penalty { kp, kd } => {
+                // The spring has period 2π/√kp and little damping: resolve it with ten steps.
+                dt_fixed = 0.1 * 2.0 * std::f64::consts::PI / kp.sqrt();
+                let penalty = Penalty {
+                    kp,
+                    kd,
+                    contact_offset: 0.5 * dp,
+                };
+                (Some(penalty), None)
+            }
+            Boundary::Adami | Boundary::Mdbc => {
+                // Enough layers to fill the kernel support behind every wall.
+                let layers = (support / dp - 1e-9).ceil() as usize;
+                let w = WallParticles::new(case, layers, &eos);
+                (None, Some((w, new_grid())))
+            }
         };
-        // The spring has period 2π/√kp and little damping: resolve it with ten steps.
-        let mut dt_fixed = 0.1 * 2.0 * std::f64::consts::PI / kp.sqrt();
         let viscosity = match ph.viscosity {
             Viscosity::Artificial { alpha, beta, tau } => {
                 ViscousTerm::Artificial(ArtificialViscosity {
@@ -186,6 +216,7 @@ impl Simulation {
             eos,
             h,
             penalty,
+            wall_particles,
             viscosity,
             diffusion,
             tank: Tank::new(case),
@@ -193,6 +224,8 @@ impl Simulation {
             grid,
             grid_current: false,
             rates: Vec::new(),
+            sample_rates: Vec::new(),
+            pressure: Vec::new(),
             p_over_rho2: Vec::new(),
             saved: Saved::default(),
             scratch: Vec::new(),
@@ -200,7 +233,9 @@ impl Simulation {
             dt_fixed,
             first_dt: None,
         };
-        sim.last_power = sim.evaluate(0.0);
+        let mut rates = Vec::new();
+        sim.last_power = sim.evaluate(0.0, &mut rates);
+        sim.rates = rates;
         sim
     }
 
@@ -214,8 +249,24 @@ impl Simulation {
         self.tank.walls(self.flap_state(t))
     }
 
-    pub fn penalty(&self) -> Penalty {
+    /// The penalty springs, when the scheme's boundary has them.
+    pub fn penalty(&self) -> Option<Penalty> {
         self.penalty
+    }
+
+    /// The wall particles, when the scheme's boundary has them.
+    pub fn wall_particles(&self) -> Option<&WallParticles> {
+        self.wall_particles.as_ref().map(|w| &w.0)
+    }
+
+    /// Moment of the water on the flap about the hinge at the current state, N·m per m.
+    /// Evaluated into scratch memory: sampling never changes the run.
+    pub fn flap_moment(&mut self) -> f64 {
+        let mut rates = std::mem::take(&mut self.sample_rates);
+        self.evaluate(self.t, &mut rates);
+        let moment = rates.iter().map(|r| r.flap_moment).sum();
+        self.sample_rates = rates;
+        moment
     }
 
     /// The neighbour grid binned at the current positions, with the particles it indexes.
@@ -227,8 +278,9 @@ impl Simulation {
         (&self.grid, &self.particles)
     }
 
-    /// Evaluate every rate at the current particle state and time t; returns the flap power.
-    fn evaluate(&mut self, t: f64) -> f64 {
+    /// Evaluate every rate at the current particle state and time t into `out`; returns the
+    /// flap power −M ω.
+    fn evaluate(&mut self, t: f64, out: &mut Vec<Rate>) -> f64 {
         let flap = self.flap_state(t);
         let walls = self.tank.walls(flap);
         self.grid.bin(&self.particles.x, &self.particles.y);
@@ -237,40 +289,56 @@ impl Simulation {
         self.particles
             .rho
             .par_iter()
-            .map(|&rho| eos.pressure(rho) / (rho * rho))
+            .map(|&rho| eos.pressure(rho))
+            .collect_into_vec(&mut self.pressure);
+        self.particles
+            .rho
+            .par_iter()
+            .zip(&self.pressure)
+            .map(|(&rho, &p)| p / (rho * rho))
             .collect_into_vec(&mut self.p_over_rho2);
-        let (v, d, pen, g) = (
-            self.viscosity,
-            self.diffusion,
-            self.penalty,
-            self.case.physics.gravity,
-        );
+        if let Some((w, wgrid)) = &mut self.wall_particles {
+            w.place_flap(flap, flap.angular_acceleration);
+            wgrid.bin(&w.x, &w.y);
+            let g = self.case.physics.gravity;
+            let (grid, p, pr) = (&self.grid, &self.particles, &self.pressure);
+            match &self.kernel {
+                KernelChoice::CubicSpline(k) => w.extrapolate(k, grid, p, pr, g, &eos),
+                KernelChoice::WendlandC2(k) => w.extrapolate(k, grid, p, pr, g, &eos),
+            }
+        }
+        let wall = match (&self.penalty, &self.wall_particles) {
+            (Some(pen), _) => WallTerm::Penalty(*pen, &walls),
+            (None, Some((w, wgrid))) => WallTerm::Particles(w, wgrid),
+            (None, None) => unreachable!("every scheme has a wall treatment"),
+        };
+        let (viscosity, diffusion, gravity) =
+            (self.viscosity, self.diffusion, self.case.physics.gravity);
+        let (grid, p, por2) = (&self.grid, &self.particles, &self.p_over_rho2);
         match self.kernel {
             KernelChoice::CubicSpline(kernel) => {
                 let terms = Terms {
                     kernel,
-                    viscosity: v,
-                    diffusion: d,
-                    penalty: pen,
-                    gravity: g,
+                    viscosity,
+                    diffusion,
+                    wall,
+                    gravity,
                 };
-                let (grid, p, por2) = (&self.grid, &self.particles, &self.p_over_rho2);
-                fluid_rates(&terms, grid, &walls, p, por2, &mut self.rates);
+                fluid_rates(&terms, grid, p, por2, out);
             }
             KernelChoice::WendlandC2(kernel) => {
                 let terms = Terms {
                     kernel,
-                    viscosity: v,
-                    diffusion: d,
-                    penalty: pen,
-                    gravity: g,
+                    viscosity,
+                    diffusion,
+                    wall,
+                    gravity,
                 };
-                let (grid, p, por2) = (&self.grid, &self.particles, &self.p_over_rho2);
-                fluid_rates(&terms, grid, &walls, p, por2, &mut self.rates);
+                fluid_rates(&terms, grid, p, por2, out);
             }
         }
         // Summed in index order: deterministic.
-        let moment: f64 = self.rates.iter().map(|r| r.flap_moment).sum();
+        let moment: f64 = out.iter().map(|r| r.flap_moment).sum();
         -moment * flap.angular_velocity
     }
 
@@ -351,7 +419,9 @@ impl Simulation {
             p.rho[i] += dt * r.drho;
         }
         let p0 = self.last_power;
-        let p1 = self.evaluate(self.t + dt);
+        let mut rates = std::mem::take(&mut self.rates);
+        let p1 = self.evaluate(self.t + dt, &mut rates);
+        self.rates = rates;
         let p = &mut self.particles;
         let s = &self.saved;
         for (i, r) in self.rates.iter().enumerate() {
@@ -368,7 +438,9 @@ impl Simulation {
     /// vⁿ⁺¹ = vⁿ + dt aⁿ⁺½, xⁿ⁺¹ = xⁿ⁺½ + dt/2 vⁿ⁺¹, ρⁿ⁺¹ = ρⁿ (2 − ε)/(2 + ε) with
     /// ε = −Dⁿ⁺½/ρⁿ⁺½ dt. Two evaluations per step.
     fn symplectic(&mut self, dt: f64) {
-        self.evaluate(self.t);
+        let mut rates = std::mem::take(&mut self.rates);
+        self.evaluate(self.t, &mut rates);
+        self.rates = rates;
         self.save_start();
         let p = &mut self.particles;
         for (i, r) in self.rates.iter().enumerate() {
@@ -378,7 +450,9 @@ impl Simulation {
             p.vy[i] += 0.5 * dt * r.ay;
             p.rho[i] += 0.5 * dt * r.drho;
         }
-        let power = self.evaluate(self.t + 0.5 * dt);
+        let mut rates = std::mem::take(&mut self.rates);
+        let power = self.evaluate(self.t + 0.5 * dt, &mut rates);
+        self.rates = rates;
         let p = &mut self.particles;
         let s = &self.saved;
         for (i, r) in self.rates.iter().enumerate() {

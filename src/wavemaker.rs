@@ -13,6 +13,8 @@ pub struct FlapState {
     pub angle: f64,
     /// dθ/dt, rad/s.
     pub angular_velocity: f64,
+    /// d²θ/dt², rad/s² (moves the wall particles' pressure condition).
+    pub angular_acceleration: f64,
     /// Horizontal displacement at the still-water level, m.
     pub displacement: f64,
 }
@@ -21,6 +23,7 @@ impl FlapState {
     pub const AT_REST: FlapState = FlapState {
         angle: 0.0,
         angular_velocity: 0.0,
+        angular_acceleration: 0.0,
         displacement: 0.0,
     };
 
@@ -49,27 +52,36 @@ impl Flap {
         }
     }
 
-    /// r(t) and dr/dt.
-    fn ramp(&self, t: f64) -> (f64, f64) {
+    /// r(t), dr/dt and d²r/dt².
+    fn ramp(&self, t: f64) -> (f64, f64, f64) {
         if self.ramp > 0.0 && t < self.ramp {
-            let a = PI * t / self.ramp;
-            (0.5 * (1.0 - a.cos()), 0.5 * PI / self.ramp * a.sin())
+            let w = PI / self.ramp;
+            let a = w * t;
+            (
+                0.5 * (1.0 - a.cos()),
+                0.5 * w * a.sin(),
+                0.5 * w * w * a.cos(),
+            )
         } else {
-            (1.0, 0.0)
+            (1.0, 0.0, 0.0)
         }
     }
 
     /// Flap state at time t.
     pub fn state(&self, t: f64) -> FlapState {
-        let (r, dr) = self.ramp(t);
-        let s = (self.sigma * t).sin();
-        let c = (self.sigma * t).cos();
+        let (r, dr, ddr) = self.ramp(t);
+        let (s, c) = (self.sigma * t).sin_cos();
+        let sg = self.sigma;
         let xd = self.amplitude * s * r;
-        let dxd = self.amplitude * (self.sigma * c * r + s * dr);
-        let q = xd / self.depth;
+        let dxd = self.amplitude * (sg * c * r + s * dr);
+        let ddxd = self.amplitude * (-sg * sg * s * r + 2.0 * sg * c * dr + s * ddr);
+        // θ = atan q with q = x_d/h.
+        let (q, dq, ddq) = (xd / self.depth, dxd / self.depth, ddxd / self.depth);
+        let k = 1.0 + q * q;
         FlapState {
             angle: q.atan(),
-            angular_velocity: dxd / self.depth / (1.0 + q * q),
+            angular_velocity: dq / k,
+            angular_acceleration: ddq / k - 2.0 * q * dq * dq / (k * k),
             displacement: xd,
         }
     }
@@ -101,6 +113,9 @@ mod tests {
             let fd = (f.state(t + e).angle - f.state((t - e).max(0.0)).angle)
                 / (t + e - (t - e).max(0.0));
             assert!((fd - s.angular_velocity).abs() < 1e-6, "t={t}");
+            let fa = (f.state(t + e).angular_velocity - f.state((t - e).max(0.0)).angular_velocity)
+                / (t + e - (t - e).max(0.0));
+            assert!((fa - s.angular_acceleration).abs() < 1e-4, "t={t}");
         }
         assert_eq!(f.state(0.0), FlapState::AT_REST);
     }

@@ -101,6 +101,7 @@ mod tests {
         let flap = FlapState {
             angle: 0.05,
             angular_velocity: 0.3,
+            angular_acceleration: 0.0,
             displacement: 0.0,
         };
         let walls = tank().walls(flap);

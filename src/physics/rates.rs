@@ -9,36 +9,46 @@ use super::density_diffusion::DensityDiffusion;
 use super::momentum::pressure_coefficient;
 use super::penalty::Penalty;
 use super::viscosity::ViscousTerm;
+use crate::boundary::WallParticles;
 use crate::geometry::TankWalls;
 use crate::kernel::Kernel;
+use crate::messages::particle_layout::KIND_FLAP;
 use crate::neighbours::CellGrid;
 use crate::particles::Particles;
 
-/// Rates of change of one particle, and what it does to the walls.
+/// Rates of change of one particle, and what it does to the flap.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Rate {
     pub ax: f64,
     pub ay: f64,
     pub drho: f64,
-    /// Moment this particle exerts on the flap about the hinge, N·m per m.
+    /// Moment this particle exerts on the flap about the hinge, N·m per m, + in the +angle sense.
     pub flap_moment: f64,
 }
 
-/// Everything the pair loop needs besides the particles: the scheme's terms.
-#[derive(Debug, Clone, Copy)]
-pub struct Terms<K: Kernel> {
+/// The wall treatment the pair loop applies.
+#[derive(Clone, Copy)]
+pub enum WallTerm<'a> {
+    /// Algorithm 1's springs on the tank's half-planes.
+    Penalty(Penalty, &'a TankWalls),
+    /// Wall particles (Adami et al. 2012) with their own neighbour grid.
+    Particles(&'a WallParticles, &'a CellGrid),
+}
+
+/// Everything the pair loop needs besides the fluid: the scheme's terms.
+#[derive(Clone, Copy)]
+pub struct Terms<'a, K: Kernel> {
     pub kernel: K,
     pub viscosity: ViscousTerm,
     pub diffusion: DensityDiffusion,
-    pub penalty: Penalty,
+    pub wall: WallTerm<'a>,
     pub gravity: f64,
 }
 
-/// Compute the rate of every particle into `out`. `p_over_rho2[i]` = p_i/ρ_i² (precomputed).
+/// Compute the rate of every fluid particle into `out`. `p_over_rho2[i]` = p_i/ρ_i².
 pub fn fluid_rates<K: Kernel>(
     terms: &Terms<K>,
     grid: &CellGrid,
-    walls: &TankWalls,
     p: &Particles,
     p_over_rho2: &[f64],
     out: &mut Vec<Rate>,
@@ -86,11 +96,54 @@ pub fn fluid_rates<K: Kernel>(
             });
             r.ax += visc_x;
             r.ay += visc_y - terms.gravity;
-            let wall = terms.penalty.contact(walls, xi, yi, vxi, vyi);
-            r.ax += wall.ax;
-            r.ay += wall.ay;
-            r.flap_moment = p.mass[i] * wall.flap_moment_per_mass;
+            match terms.wall {
+                WallTerm::Penalty(penalty, walls) => {
+                    let wall = penalty.contact(walls, xi, yi, vxi, vyi);
+                    r.ax += wall.ax;
+                    r.ay += wall.ay;
+                    r.flap_moment = p.mass[i] * wall.flap_moment_per_mass;
+                }
+                WallTerm::Particles(w, wgrid) => {
+                    wall_particle_terms(&terms.kernel, w, wgrid, p, i, p_over_rho2[i], &mut r)
+                }
+            }
             r
         })
         .collect_into_vec(out);
+}
+
+/// Continuity and pressure against the wall particles near fluid particle i (free slip: no
+/// viscosity), and the reaction of the flap's particles as a moment about the hinge.
+#[inline]
+fn wall_particle_terms<K: Kernel>(
+    kernel: &K,
+    w: &WallParticles,
+    wgrid: &CellGrid,
+    p: &Particles,
+    i: usize,
+    p_over_rho2_i: f64,
+    r: &mut Rate,
+) {
+    let support2 = kernel.support().powi(2);
+    let (xi, yi) = (p.x[i], p.y[i]);
+    let m_w = w.mass;
+    wgrid.for_each_near(xi, yi, |j| {
+        let rij = (xi - w.x[j], yi - w.y[j]);
+        let r2 = rij.0 * rij.0 + rij.1 * rij.1;
+        if r2 >= support2 || r2 == 0.0 {
+            return;
+        }
+        let f = kernel.grad_factor(r2.sqrt());
+        let grad = (rij.0 * f, rij.1 * f);
+        let vij = (p.vx[i] - w.vx[j], p.vy[i] - w.vy[j]);
+        r.drho += continuity(m_w, vij, grad);
+        let c = pressure_coefficient(m_w, p_over_rho2_i, w.p[j] / (w.rho[j] * w.rho[j]), 0.0);
+        r.ax -= c * grad.0;
+        r.ay -= c * grad.1;
+        if w.kind[j] == KIND_FLAP {
+            // Force on the wall particle: +m_i c ∇W; its +angle lever is (y_w, −x_w).
+            let (fx, fy) = (p.mass[i] * c * grad.0, p.mass[i] * c * grad.1);
+            r.flap_moment += fx * w.y[j] - fy * w.x[j];
+        }
+    });
 }

@@ -1,0 +1,190 @@
+//! Wall particles with the pressure boundary condition of Adami, Hu & Adams (2012), "A
+//! generalized wall boundary condition for smoothed particle hydrodynamics", J. Comput. Phys.
+//! 231, 7057–7075.
+//!
+//! Layers of particles fill a band of the kernel support behind bed, end wall, beach and
+//! flap, so a fluid particle near a wall sees a complete kernel. Each wall particle takes the
+//! pressure extrapolated from the fluid, Eq. (27) of Adami et al.:
+//! p_w = [Σ_f p_f W_wf + (g − a_w)·Σ_f ρ_f r_wf W_wf] / Σ_f W_wf,
+//! and the density that gives that pressure through the EOS. The flap's particles rotate with
+//! it about the hinge. Fluid–wall pairs feel pressure and continuity but no viscosity
+//! (free slip), so the walls do not damp the waves' orbital motion.
+
+use rayon::prelude::*;
+
+use crate::case::Case;
+use crate::eos::Tait;
+use crate::kernel::Kernel;
+use crate::messages::particle_layout::{KIND_BOUNDARY, KIND_FLAP};
+use crate::neighbours::CellGrid;
+use crate::particles::Particles;
+use crate::wavemaker::FlapState;
+
+/// The wall particles and their extrapolated state.
+#[derive(Debug, Clone, Default)]
+pub struct WallParticles {
+    pub x: Vec<f64>,
+    pub y: Vec<f64>,
+    pub vx: Vec<f64>,
+    pub vy: Vec<f64>,
+    /// Acceleration of the wall at the particle (nonzero on the moving flap), m/s².
+    pub ax: Vec<f64>,
+    pub ay: Vec<f64>,
+    pub p: Vec<f64>,
+    pub rho: Vec<f64>,
+    /// `KIND_BOUNDARY` or `KIND_FLAP`.
+    pub kind: Vec<u8>,
+    /// Flap particles in the flap's own frame: (distance along the flap, distance behind it).
+    body: Vec<(usize, f64, f64)>,
+    /// Mass of every wall particle, ρ0 dp².
+    pub mass: f64,
+}
+
+impl WallParticles {
+    /// Fill `layers` rows of particles behind every wall of the case's tank.
+    pub fn new(case: &Case, layers: usize, eos: &Tait) -> Self {
+        let dp = case.resolution.dp;
+        let len = case.tank.length;
+        let top = case.tank.height;
+        let band = layers as f64 * dp;
+        let mut w = WallParticles {
+            mass: eos.rho0 * dp * dp,
+            ..Default::default()
+        };
+        let beach = case.tank.beach;
+        let bed_end = beach.map_or(len + band, |b| b.toe);
+        // Bed: rows below y = 0, from behind the flap to the end wall (or the beach toe).
+        for k in 0..layers {
+            let y = -(k as f64 + 0.5) * dp;
+            let mut x = -band + 0.5 * dp;
+            while x < bed_end {
+                w.push(x, y, KIND_BOUNDARY);
+                x += dp;
+            }
+        }
+        // End wall: columns beyond x = L, from the bed rows up to the top.
+        for k in 0..layers {
+            let x = len + (k as f64 + 0.5) * dp;
+            let mut y = -band + 0.5 * dp;
+            while y < top {
+                w.push(x, y, KIND_BOUNDARY);
+                y += dp;
+            }
+        }
+        // Beach: rows parallel to the slope, below it, from the toe to the end wall.
+        if let Some(b) = beach {
+            let n = (1.0 + b.slope * b.slope).sqrt();
+            let (tx, ty) = (1.0 / n, b.slope / n);
+            let (nx, ny) = (-b.slope / n, 1.0 / n);
+            for k in 0..layers {
+                let depth = (k as f64 + 0.5) * dp;
+                let mut s = 0.5 * dp;
+                loop {
+                    let x = b.toe + s * tx - depth * nx;
+                    let y = s * ty - depth * ny;
+                    if x >= len || y >= top {
+                        break;
+                    }
+                    w.push(x, y, KIND_BOUNDARY);
+                    s += dp;
+                }
+            }
+        }
+        // Flap: columns behind the plate, in its own frame, from the hinge to the top.
+        for k in 0..layers {
+            let behind = (k as f64 + 0.5) * dp;
+            let mut s = 0.5 * dp;
+            while s < top {
+                w.body.push((w.x.len(), s, behind));
+                w.push(-behind, s, KIND_FLAP);
+                s += dp;
+            }
+        }
+        w
+    }
+
+    fn push(&mut self, x: f64, y: f64, kind: u8) {
+        self.x.push(x);
+        self.y.push(y);
+        self.vx.push(0.0);
+        self.vy.push(0.0);
+        self.ax.push(0.0);
+        self.ay.push(0.0);
+        self.p.push(0.0);
+        self.rho.push(0.0);
+        self.kind.push(kind);
+    }
+
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+
+    /// Place the flap's particles for flap state `f` with angular acceleration `alpha`.
+    /// A point at (s along, b behind) the plate sits at s·u − b·n with u = (sin θ, cos θ),
+    /// n = (cos θ, −sin θ); it moves at ω (y, −x) and accelerates at α (y, −x) − ω² (x, y).
+    pub fn place_flap(&mut self, f: FlapState, alpha: f64) {
+        let (sin, cos) = f.angle.sin_cos();
+        let w = f.angular_velocity;
+        for &(i, s, b) in &self.body {
+            let x = s * sin - b * cos;
+            let y = s * cos + b * sin;
+            self.x[i] = x;
+            self.y[i] = y;
+            self.vx[i] = w * y;
+            self.vy[i] = -w * x;
+            self.ax[i] = alpha * y - w * w * x;
+            self.ay[i] = -alpha * x - w * w * y;
+        }
+    }
+
+    /// Adami et al. (2012) Eq. (27): extrapolate every wall particle's pressure from its fluid
+    /// neighbours, and its density from the EOS. A wall particle with no fluid neighbour
+    /// keeps p = 0, ρ = ρ0 (it is out of every fluid particle's reach).
+    pub fn extrapolate<K: Kernel>(
+        &mut self,
+        kernel: &K,
+        grid: &CellGrid,
+        fluid: &Particles,
+        fluid_p: &[f64],
+        gravity: f64,
+        eos: &Tait,
+    ) {
+        let support2 = kernel.support().powi(2);
+        let (x, y, ax, ay) = (&self.x, &self.y, &self.ax, &self.ay);
+        let pressures: Vec<f64> = (0..x.len())
+            .into_par_iter()
+            .map(|w| {
+                let (mut sw, mut sp, mut sr) = (0.0, 0.0, 0.0);
+                // (g − a_w), with g = (0, −gravity).
+                let (gx, gy) = (-ax[w], -gravity - ay[w]);
+                grid.for_each_near(x[w], y[w], |f| {
+                    let rx = x[w] - fluid.x[f];
+                    let ry = y[w] - fluid.y[f];
+                    let r2 = rx * rx + ry * ry;
+                    if r2 >= support2 {
+                        return;
+                    }
+                    let wk = kernel.w(r2.sqrt());
+                    sw += wk;
+                    sp += fluid_p[f] * wk;
+                    sr += fluid.rho[f] * (gx * rx + gy * ry) * wk;
+                });
+                if sw > 0.0 {
+                    (sp + sr) / sw
+                } else {
+                    0.0
+                }
+            })
+            .collect();
+        for (w, p) in pressures.into_iter().enumerate() {
+            // Negative wall pressure would glue the fluid to the wall; Adami clamp it at 0.
+            let p = p.max(0.0);
+            self.p[w] = p;
+            self.rho[w] = eos.density(p);
+        }
+    }
+}
