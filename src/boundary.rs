@@ -52,8 +52,9 @@ impl WallParticles {
             ..Default::default()
         };
         let beach = case.tank.beach;
-        let bed_end = beach.map_or(len + band, |b| b.toe);
-        // Bed: rows below y = 0, from behind the flap to the end wall (or the beach toe).
+        // Bed: rows below y = 0, from behind the flap to beyond the end wall; with a beach, to
+        // one band past the toe, so the concave corner at the toe has no gap to leak through.
+        let bed_end = beach.map_or(len + band, |b| (b.toe + band).min(len + band));
         for k in 0..layers {
             let y = -(k as f64 + 0.5) * dp;
             let mut x = -band + 0.5 * dp;

@@ -71,6 +71,6 @@ mod tests {
     fn known_dates() {
         assert_eq!(from_unix(0).iso8601(), "1970-01-01T00:00:00Z");
         assert_eq!(from_unix(951_782_400).compact(), "20000229T000000Z");
-        assert_eq!(from_unix(1_797_160_508).iso8601(), "2026-12-13T12:35:08Z");
+        assert_eq!(from_unix(1_797_160_508).iso8601(), "2026-12-13T11:15:08Z");
     }
 }
