@@ -94,6 +94,24 @@ impl CellGrid {
         }
     }
 
+    /// Call `f(a, b)` for the ranges of cell-order positions (indexes into
+    /// [`cell_order`](Self::cell_order)) of the 3×3 cells around (x, y): one contiguous range
+    /// per row of cells. Data packed in cell order is then read without indirection.
+    #[inline]
+    pub fn for_each_range_near(&self, x: f64, y: f64, mut f: impl FnMut(usize, usize)) {
+        let (cx, cy) = self.coords(x, y);
+        let y0 = cy.saturating_sub(1);
+        let y1 = (cy + 1).min(self.ny - 1);
+        let x0 = cx.saturating_sub(1);
+        let x1 = (cx + 1).min(self.nx - 1);
+        for gy in y0..=y1 {
+            f(
+                self.start[gy * self.nx + x0] as usize,
+                self.start[gy * self.nx + x1 + 1] as usize,
+            );
+        }
+    }
+
     /// Call `f(j)` for every particle j in the 3×3 cells around (x, y), in a fixed order.
     #[inline]
     pub fn for_each_near(&self, x: f64, y: f64, mut f: impl FnMut(usize)) {

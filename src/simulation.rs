@@ -12,7 +12,7 @@ use crate::neighbours::CellGrid;
 use crate::particles::Particles;
 use crate::physics::density_diffusion::DensityDiffusion;
 use crate::physics::penalty::Penalty;
-use crate::physics::rates::{fluid_rates, Rate, Terms, WallTerm};
+use crate::physics::rates::{fluid_rates, pack, Neighbour, Rate, Terms, WallTerm};
 use crate::physics::viscosity::{ArtificialViscosity, LaminarViscosity, ViscousTerm};
 use crate::wavemaker::{Flap, FlapState};
 
@@ -111,6 +111,7 @@ pub struct Simulation {
     sample_rates: Vec<Rate>,
     pressure: Vec<f64>,
     p_over_rho2: Vec<f64>,
+    packed: Vec<Neighbour>,
     saved: Saved,
     scratch: Vec<f64>,
     /// Flap power at the last evaluation, W per m.
@@ -227,6 +228,7 @@ impl Simulation {
             sample_rates: Vec::new(),
             pressure: Vec::new(),
             p_over_rho2: Vec::new(),
+            packed: Vec::new(),
             saved: Saved::default(),
             scratch: Vec::new(),
             last_power: 0.0,
@@ -314,7 +316,14 @@ impl Simulation {
         };
         let (viscosity, diffusion, gravity) =
             (self.viscosity, self.diffusion, self.case.physics.gravity);
-        let (grid, p, por2) = (&self.grid, &self.particles, &self.p_over_rho2);
+        pack(
+            &self.grid,
+            &self.particles,
+            &self.p_over_rho2,
+            &mut self.packed,
+        );
+        let (grid, p, por2, packed) =
+            (&self.grid, &self.particles, &self.p_over_rho2, &self.packed);
         match self.kernel {
             KernelChoice::CubicSpline(kernel) => {
                 let terms = Terms {
@@ -324,7 +333,7 @@ impl Simulation {
                     wall,
                     gravity,
                 };
-                fluid_rates(&terms, grid, p, por2, out);
+                fluid_rates(&terms, grid, packed, p, por2, out);
             }
             KernelChoice::WendlandC2(kernel) => {
                 let terms = Terms {
@@ -334,7 +343,7 @@ impl Simulation {
                     wall,
                     gravity,
                 };
-                fluid_rates(&terms, grid, p, por2, out);
+                fluid_rates(&terms, grid, packed, p, por2, out);
             }
         }
         // Summed in index order: deterministic.

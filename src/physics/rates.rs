@@ -26,6 +26,40 @@ pub struct Rate {
     pub flap_moment: f64,
 }
 
+/// A fluid neighbour's data, packed in cell order so the pair loop reads it contiguously.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Neighbour {
+    pub x: f64,
+    pub y: f64,
+    pub vx: f64,
+    pub vy: f64,
+    pub rho: f64,
+    pub mass: f64,
+    pub p_over_rho2: f64,
+    /// Index in the particle arrays.
+    pub index: u32,
+}
+
+/// Pack the fluid particles in the grid's cell order.
+pub fn pack(grid: &CellGrid, p: &Particles, p_over_rho2: &[f64], out: &mut Vec<Neighbour>) {
+    grid.cell_order()
+        .par_iter()
+        .map(|&j| {
+            let j = j as usize;
+            Neighbour {
+                x: p.x[j],
+                y: p.y[j],
+                vx: p.vx[j],
+                vy: p.vy[j],
+                rho: p.rho[j],
+                mass: p.mass[j],
+                p_over_rho2: p_over_rho2[j],
+                index: j as u32,
+            }
+        })
+        .collect_into_vec(out);
+}
+
 /// The wall treatment the pair loop applies.
 #[derive(Clone, Copy)]
 pub enum WallTerm<'a> {
@@ -45,10 +79,12 @@ pub struct Terms<'a, K: Kernel> {
     pub gravity: f64,
 }
 
-/// Compute the rate of every fluid particle into `out`. `p_over_rho2[i]` = p_i/ρ_i².
+/// Compute the rate of every fluid particle into `out`. `p_over_rho2[i]` = p_i/ρ_i²;
+/// `packed` is the fluid [`pack`]ed in `grid`'s cell order.
 pub fn fluid_rates<K: Kernel>(
     terms: &Terms<K>,
     grid: &CellGrid,
+    packed: &[Neighbour],
     p: &Particles,
     p_over_rho2: &[f64],
     out: &mut Vec<Rate>,
@@ -62,37 +98,37 @@ pub fn fluid_rates<K: Kernel>(
             let rho_i = p.rho[i];
             let mut r = Rate::default();
             let (mut visc_x, mut visc_y) = (0.0, 0.0);
-            grid.for_each_near(xi, yi, |j| {
-                if j == i {
-                    return;
-                }
-                let rij = (xi - p.x[j], yi - p.y[j]);
-                let r2 = rij.0 * rij.0 + rij.1 * rij.1;
-                if r2 >= support2 || r2 == 0.0 {
-                    return;
-                }
-                let f = terms.kernel.grad_factor(r2.sqrt());
-                let grad = (rij.0 * f, rij.1 * f);
-                let vij = (vxi - p.vx[j], vyi - p.vy[j]);
-                let (m_j, rho_j) = (p.mass[j], p.rho[j]);
-                r.drho += continuity(m_j, vij, grad);
-                if terms.diffusion.is_active() {
-                    r.drho += terms
-                        .diffusion
-                        .term(rho_i, rho_j, rij.1, r2 * f, r2, m_j / rho_j);
-                }
-                let pi_ij = match terms.viscosity {
-                    ViscousTerm::Artificial(av) => av.pi(rij, vij, r2, rho_i, rho_j),
-                    ViscousTerm::Laminar(lv) => {
-                        let c = lv.coefficient(m_j, r2 * f, r2, rho_i, rho_j);
-                        visc_x += c * vij.0;
-                        visc_y += c * vij.1;
-                        0.0
+            grid.for_each_range_near(xi, yi, |a, b| {
+                for nj in &packed[a..b] {
+                    let rij = (xi - nj.x, yi - nj.y);
+                    let r2 = rij.0 * rij.0 + rij.1 * rij.1;
+                    if r2 >= support2 || nj.index as usize == i || r2 == 0.0 {
+                        continue;
                     }
-                };
-                let c = pressure_coefficient(m_j, p_over_rho2[i], p_over_rho2[j], pi_ij);
-                r.ax -= c * grad.0;
-                r.ay -= c * grad.1;
+                    let f = terms.kernel.grad_factor(r2.sqrt());
+                    let grad = (rij.0 * f, rij.1 * f);
+                    let vij = (vxi - nj.vx, vyi - nj.vy);
+                    let (m_j, rho_j) = (nj.mass, nj.rho);
+                    r.drho += continuity(m_j, vij, grad);
+                    if terms.diffusion.is_active() {
+                        r.drho +=
+                            terms
+                                .diffusion
+                                .term(rho_i, rho_j, rij.1, r2 * f, r2, m_j / rho_j);
+                    }
+                    let pi_ij = match terms.viscosity {
+                        ViscousTerm::Artificial(av) => av.pi(rij, vij, r2, rho_i, rho_j),
+                        ViscousTerm::Laminar(lv) => {
+                            let c = lv.coefficient(m_j, r2 * f, r2, rho_i, rho_j);
+                            visc_x += c * vij.0;
+                            visc_y += c * vij.1;
+                            0.0
+                        }
+                    };
+                    let c = pressure_coefficient(m_j, p_over_rho2[i], nj.p_over_rho2, pi_ij);
+                    r.ax -= c * grad.0;
+                    r.ay -= c * grad.1;
+                }
             });
             r.ax += visc_x;
             r.ay += visc_y - terms.gravity;
