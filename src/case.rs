@@ -282,10 +282,15 @@ impl Case {
 
     /// Parse a case file, apply `--set key.path=value` overrides, resolve and validate it.
     pub fn from_json_with_sets(text: &str, sets: &[String]) -> Result<Case, CaseError> {
-        let mut value: Value = serde_json::from_str(text).map_err(|e| CaseError::Json {
-            line: e.line(),
-            column: e.column(),
-            message: e.to_string(),
+        let mut value: Value = serde_json::from_str(text).map_err(|e| {
+            // serde_json's Display ends in " at line L column C"; the error states those itself.
+            let full = e.to_string();
+            let suffix = format!(" at line {} column {}", e.line(), e.column());
+            CaseError::Json {
+                line: e.line(),
+                column: e.column(),
+                message: full.strip_suffix(&suffix).unwrap_or(&full).to_string(),
+            }
         })?;
         for set in sets {
             apply_set(&mut value, set)?;
@@ -295,6 +300,7 @@ impl Case {
 
     /// Resolve and validate a case given as a JSON value.
     pub fn from_value(value: Value) -> Result<Case, CaseError> {
+        check_shape(&value)?;
         let input = deserialize_case(value)?;
         let case = input.resolve()?;
         case.validate()?;
@@ -337,16 +343,22 @@ impl Case {
         let h = t.water_depth;
         let dp = self.resolution.dp;
         if self.name.trim().is_empty() {
-            return field("name", "must not be empty");
+            return field("name", "must not be empty (got \"\")");
         }
-        if !self
-            .name
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
+        if self.name.len() > 100
+            || self.name.starts_with('.')
+            || !self
+                .name
+                .chars()
+                .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
         {
             return field(
                 "name",
-                "may hold only letters, digits, '-', '_' and '.' (it names the log file)",
+                format!(
+                    "must be 1 to 100 letters, digits, '-', '_' or '.', not starting with '.' \
+                     (it names the log file) (got {:?})",
+                    self.name
+                ),
             );
         }
         positive("tank.length", t.length)?;
@@ -359,9 +371,20 @@ impl Case {
             );
         }
         if let Some(wl) = t.water_length {
-            in_range("tank.water_length", wl, 0.0, t.length, false)?;
+            if !(wl > 0.0 && wl <= t.length) {
+                return field(
+                    "tank.water_length",
+                    format!("must lie in (0, tank.length = {}] (got {wl})", t.length),
+                );
+            }
             if wl < 4.0 * dp {
-                return field("tank.water_length", "must be at least 4 dp");
+                return field(
+                    "tank.water_length",
+                    format!(
+                        "must be at least 4 dp = {} m to hold any water (got {wl})",
+                        4.0 * dp
+                    ),
+                );
             }
         }
         if let Some(b) = t.beach {
@@ -375,9 +398,9 @@ impl Case {
                 return field(
                     "tank.absorber.length",
                     format!(
-                        "the absorber must end at the end wall: start + length = {} but tank.length = {}",
-                        a.start + a.length,
-                        t.length
+                        "must end the absorber at the end wall: start + length = tank.length = {} (got {})",
+                        t.length,
+                        a.start + a.length
                     ),
                 );
             }
@@ -392,7 +415,10 @@ impl Case {
         if t.length / dp > 20_000.0 || t.height / dp > 20_000.0 {
             return field(
                 "resolution.dp",
-                "is too small for the tank (over 20000 particles across)",
+                format!(
+                    "must be at least max(tank.length, tank.height) / 20000 = {} m (got {dp})",
+                    t.length.max(t.height) / 20_000.0
+                ),
             );
         }
         if let Some(w) = self.wavemaker {
@@ -415,7 +441,10 @@ impl Case {
         }
         positive("duration", self.duration)?;
         if self.duration > 1e6 {
-            return field("duration", "must be at most 1e6 s");
+            return field(
+                "duration",
+                format!("must be at most 1e6 s (got {})", self.duration),
+            );
         }
         for (i, g) in self.gauges.iter().enumerate() {
             let name = format!("gauges[{i}].name");
@@ -427,11 +456,17 @@ impl Case {
             {
                 return field(
                     &name,
-                    "must be a non-empty name of letters, digits, '-' and '_'",
+                    format!(
+                        "must be a non-empty name of letters, digits, '-' and '_' (got {:?})",
+                        g.name
+                    ),
                 );
             }
-            if self.gauges[..i].iter().any(|o| o.name == g.name) {
-                return field(&name, format!("'{}' is used twice", g.name));
+            if let Some(j) = self.gauges[..i].iter().position(|o| o.name == g.name) {
+                return field(
+                    &name,
+                    format!("must be unique (got {:?}, also gauges[{j}].name)", g.name),
+                );
             }
             let xf = format!("gauges[{i}].x");
             if !(g.x > 0.0 && g.x < self.water_end() && g.x.is_finite()) {
@@ -445,10 +480,25 @@ impl Case {
                 );
             }
             if self.bed_height(g.x) >= h {
+                let shore = t.beach.map_or(t.length, |b| b.toe + h / b.slope);
                 return field(
                     &xf,
-                    format!("is on the dry part of the beach (x = {})", g.x),
+                    format!(
+                        "must lie in the water, not on the dry beach: x < shoreline {shore} (got {})",
+                        g.x
+                    ),
                 );
+            }
+            if let Some(w) = self.wavemaker {
+                if g.x <= w.amplitude {
+                    return field(
+                        &xf,
+                        format!(
+                            "must lie beyond the flap's stroke, x > wavemaker.amplitude = {} (got {})",
+                            w.amplitude, g.x
+                        ),
+                    );
+                }
             }
         }
         let o = &self.output;
@@ -456,7 +506,10 @@ impl Case {
         positive("output.surface_rate", o.surface_rate)?;
         positive("output.energy_rate", o.energy_rate)?;
         if !(o.snapshot_rate >= 0.0 && o.snapshot_rate.is_finite()) {
-            return field("output.snapshot_rate", "must be ≥ 0");
+            return field(
+                "output.snapshot_rate",
+                format!("must be ≥ 0 (got {})", o.snapshot_rate),
+            );
         }
         for (name, rate) in [
             ("output.gauge_rate", o.gauge_rate),
@@ -474,10 +527,22 @@ impl Case {
         if let Some(dx) = o.surface_dx {
             positive("output.surface_dx", dx)?;
             if t.length / dx > 100_000.0 {
-                return field("output.surface_dx", "gives over 100000 surface points");
+                return field(
+                    "output.surface_dx",
+                    format!(
+                        "must be at least tank.length / 100000 = {} m (got {dx})",
+                        t.length / 100_000.0
+                    ),
+                );
             }
         }
         positive("output.flush_interval", o.flush_interval)?;
+        if o.flush_interval > 3600.0 {
+            return field(
+                "output.flush_interval",
+                format!("must be at most 3600 s (got {})", o.flush_interval),
+            );
+        }
         self.validate_physics()
     }
 
@@ -639,58 +704,256 @@ impl CaseInput {
     }
 }
 
+/// What a JSON value is, for messages ("a list", "a string \"x\"").
+fn describe(v: &Value) -> String {
+    match v {
+        Value::Null => "null".into(),
+        Value::Bool(b) => format!("boolean `{b}`"),
+        Value::Number(n) => format!("number {n}"),
+        Value::String(s) if s.chars().count() > 40 => "a string".into(),
+        Value::String(s) => format!("string {s:?}"),
+        Value::Array(_) => "a list".into(),
+        Value::Object(_) => "an object".into(),
+    }
+}
+
+/// Keys each `kind` of the internally tagged `physics` blocks takes. Serde ignores extra keys
+/// on a unit variant (`{"kind": "adami", "kp": 1}`) and loses the field path inside a tagged
+/// block, so these blocks are checked here first, with exact paths.
+const TAGGED: [(&str, &[(&str, &[&str])]); 2] = [
+    (
+        "viscosity",
+        &[
+            ("artificial", &["alpha", "beta", "tau"]),
+            ("laminar", &["nu"]),
+        ],
+    ),
+    (
+        "boundary",
+        &[("penalty", &["kp", "kd"]), ("adami", &[]), ("mdbc", &[])],
+    ),
+];
+
+/// The JSON shape serde's derive does not enforce: every block is an object (derive also takes a
+/// struct as a list of its values), `gauges` is the only list, and the tagged physics blocks
+/// have exactly their kind's keys, all numbers.
+fn check_shape(value: &Value) -> Result<(), CaseError> {
+    let Value::Object(root) = value else {
+        return field(
+            "case",
+            format!("must be a JSON object (got {})", describe(value)),
+        );
+    };
+    fn no_lists(v: &Value, path: &str) -> Result<(), CaseError> {
+        match v {
+            Value::Array(_) => field(
+                path,
+                format!(
+                    "invalid type: a list, expected {} (only `gauges` is a list)",
+                    "a number, string or object"
+                ),
+            ),
+            Value::Object(m) => {
+                for (k, x) in m {
+                    no_lists(x, &format!("{path}.{k}"))?;
+                }
+                Ok(())
+            }
+            _ => Ok(()),
+        }
+    }
+    for (k, v) in root {
+        if k == "gauges" {
+            if let Value::Array(items) = v {
+                for (i, g) in items.iter().enumerate() {
+                    let path = format!("gauges[{i}]");
+                    if !g.is_object() {
+                        return field(
+                            &path,
+                            format!(
+                                "must be an object {{\"name\": ..., \"x\": ...}} (got {})",
+                                describe(g)
+                            ),
+                        );
+                    }
+                    no_lists(g, &path)?;
+                }
+            }
+        } else {
+            no_lists(v, k)?;
+        }
+    }
+    if let Some(Value::Object(physics)) = root.get("physics") {
+        for (block, kinds) in TAGGED {
+            let Some(Value::Object(m)) = physics.get(block) else {
+                continue;
+            };
+            let Some(Value::String(kind)) = m.get("kind") else {
+                continue; // serde names the missing or mistyped `kind`
+            };
+            let Some((_, keys)) = kinds.iter().find(|(k, _)| k == kind) else {
+                continue; // serde lists the known kinds
+            };
+            let path = format!("physics.{block}");
+            for (k, v) in m {
+                if k == "kind" {
+                    continue;
+                }
+                if !keys.contains(&k.as_str()) {
+                    let expected = if keys.is_empty() {
+                        "no other keys".to_string()
+                    } else {
+                        keys.iter()
+                            .map(|k| format!("`{k}`"))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    };
+                    return field(
+                        &format!("{path}.{k}"),
+                        format!("unknown field `{k}` for kind \"{kind}\", expected {expected}"),
+                    );
+                }
+                if !v.is_number() {
+                    return field(
+                        &format!("{path}.{k}"),
+                        format!("invalid type: {}, expected a number", describe(v)),
+                    );
+                }
+            }
+            if let Some(k) = keys.iter().find(|k| !m.contains_key(**k)) {
+                return field(
+                    &format!("{path}.{k}"),
+                    format!("is missing (required for kind \"{kind}\")"),
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
 /// Deserialise with the path of the offending field in the error (e.g. `wavemaker.period`).
 fn deserialize_case(value: Value) -> Result<CaseInput, CaseError> {
     serde_path_to_error::deserialize::<_, CaseInput>(value).map_err(|e| {
-        let path = e.path().to_string();
+        let mut path = e.path().to_string();
+        let mut message = e.inner().to_string();
+        // "missing field `period`" at `wavemaker` reads better as `wavemaker.period: is missing`.
+        if let Some(name) = message
+            .strip_prefix("missing field `")
+            .and_then(|m| m.strip_suffix('`'))
+        {
+            path = if path == "." {
+                name.to_string()
+            } else {
+                format!("{path}.{name}")
+            };
+            message = "is missing (required)".to_string();
+        }
+        for (from, to) in [
+            ("expected f64", "expected a number"),
+            ("expected a string", "expected a string"),
+            ("expected struct CaseInput", "expected a case object"),
+            ("expected struct ", "expected an object "),
+        ] {
+            message = message.replace(from, to);
+        }
         CaseError::Field(FieldError {
             field: if path == "." { "case".into() } else { path },
-            message: e.inner().to_string(),
+            message,
         })
     })
 }
 
+/// Split a `--set` key path into its parts: `gauges[1].x` and `gauges.1.x` are the same path.
+fn set_path(path: &str) -> Result<Vec<String>, String> {
+    let mut keys = Vec::new();
+    for part in path.split('.') {
+        let (head, mut rest) = match part.find('[') {
+            Some(i) => (&part[..i], &part[i..]),
+            None => (part, ""),
+        };
+        if head.is_empty() && (rest.is_empty() || keys.is_empty()) {
+            return Err(format!("the key path '{path}' has an empty part"));
+        }
+        if !head.is_empty() {
+            if head.contains(']') {
+                return Err(format!("unmatched ']' in the key path '{path}'"));
+            }
+            keys.push(head.to_string());
+        }
+        while !rest.is_empty() {
+            let Some(end) = rest.find(']').filter(|_| rest.starts_with('[')) else {
+                return Err(format!(
+                    "malformed index in the key path '{path}' (expected key[N])"
+                ));
+            };
+            let idx = rest[1..end].trim();
+            if idx.is_empty() {
+                return Err(format!("empty index [] in the key path '{path}'"));
+            }
+            keys.push(idx.to_string());
+            rest = &rest[end + 1..];
+        }
+    }
+    Ok(keys)
+}
+
 /// Apply one `key.path=value` override to a case's JSON. The value is JSON where it parses as
 /// JSON (numbers, true/false, null, objects, quoted strings) and a bare string otherwise.
+/// A list element is addressed as `gauges[1].x` or `gauges.1.x`; a missing object on the path
+/// is created (`tank.beach.toe=3` on a tank without a beach).
 pub fn apply_set(case: &mut Value, set: &str) -> Result<(), CaseError> {
-    let bad = |m: &str| {
+    let bad = |m: String| {
         Err(CaseError::Set {
             expression: set.to_string(),
-            message: m.to_string(),
+            message: m,
         })
     };
     let Some((path, raw)) = set.split_once('=') else {
-        return bad("expected key.path=value");
+        return bad("expected key.path=value (no '=' found)".into());
     };
     let path = path.trim();
     if path.is_empty() {
-        return bad("the key path is empty");
+        return bad("the key path before '=' is empty".into());
     }
+    let keys = match set_path(path) {
+        Ok(k) => k,
+        Err(m) => return bad(m),
+    };
+    let raw = raw.trim();
     let parsed: Value =
-        serde_json::from_str(raw.trim()).unwrap_or_else(|_| Value::String(raw.trim().to_string()));
-    let keys: Vec<&str> = path.split('.').collect();
-    if keys.iter().any(|k| k.is_empty()) {
-        return bad("the key path has an empty part");
-    }
+        serde_json::from_str(raw).unwrap_or_else(|_| Value::String(raw.to_string()));
     let mut node = case;
     for (i, key) in keys.iter().enumerate() {
         let last = i + 1 == keys.len();
+        let here = if i == 0 {
+            "the case".to_string()
+        } else {
+            format!("'{}'", keys[..i].join("."))
+        };
+        if node.is_null() && i > 0 {
+            *node = Value::Object(Default::default());
+        }
         node = match node {
             Value::Object(map) => {
                 if last {
-                    map.insert((*key).to_string(), parsed);
+                    map.insert(key.clone(), parsed);
                     return Ok(());
                 }
-                map.entry((*key).to_string())
+                map.entry(key.clone())
                     .or_insert_with(|| Value::Object(Default::default()))
             }
             Value::Array(items) => {
                 let Ok(idx) = key.parse::<usize>() else {
-                    return bad(&format!("'{key}' indexes a list and must be a number"));
+                    return bad(format!(
+                        "{here} is a list: '{key}' must be an index 0..{}",
+                        items.len()
+                    ));
                 };
                 let len = items.len();
                 let Some(item) = items.get_mut(idx) else {
-                    return bad(&format!("index {idx} is past the list's end ({len} items)"));
+                    return bad(format!(
+                        "index {idx} is past the end of {here} ({len} items)"
+                    ));
                 };
                 if last {
                     *item = parsed;
@@ -698,7 +961,12 @@ pub fn apply_set(case: &mut Value, set: &str) -> Result<(), CaseError> {
                 }
                 item
             }
-            _ => return bad(&format!("'{}' is not an object", keys[..i].join("."))),
+            other => {
+                return bad(format!(
+                    "{here} is {}, not an object or list, so '{key}' cannot index it",
+                    describe(other)
+                ))
+            }
         };
     }
     Ok(())
