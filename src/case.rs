@@ -254,7 +254,7 @@ impl Physics {
                 delta: 0.1,
             },
             boundary: Boundary::Adami,
-            integrator: IntegratorName::Symplectic,
+            integrator: IntegratorName::Leapfrog,
             cfl: 0.2,
         }
     }
