@@ -717,10 +717,13 @@ fn describe(v: &Value) -> String {
     }
 }
 
+/// Each kind of a tagged block with the keys it takes.
+type TaggedKinds = &'static [(&'static str, &'static [&'static str])];
+
 /// Keys each `kind` of the internally tagged `physics` blocks takes. Serde ignores extra keys
 /// on a unit variant (`{"kind": "adami", "kp": 1}`) and loses the field path inside a tagged
 /// block, so these blocks are checked here first, with exact paths.
-const TAGGED: [(&str, &[(&str, &[&str])]); 2] = [
+const TAGGED: [(&str, TaggedKinds); 2] = [
     (
         "viscosity",
         &[
