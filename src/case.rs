@@ -1204,6 +1204,8 @@ mod tests {
             assert!(m.starts_with(&format!("--set {set}: ")), "{m}");
             assert!(m.contains(hint), "{set}: {m} lacks {hint}");
             assert_eq!(v, before, "a refused --set leaves the case alone");
+            let path = set.split_once('=').map(|(p, _)| p.trim()).unwrap_or("");
+            assert_eq!(e.field(), Some(path).filter(|p| !p.is_empty()), "{set}");
         }
     }
 

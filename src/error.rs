@@ -28,10 +28,14 @@ pub enum CaseError {
 }
 
 impl CaseError {
-    /// The field this error is about, where it names one.
+    /// The field this error is about, where it names one (for `--set`, the key path it set).
     pub fn field(&self) -> Option<&str> {
         match self {
             CaseError::Field(f) => Some(&f.field),
+            CaseError::Set { expression, .. } => expression
+                .split_once('=')
+                .map(|(path, _)| path.trim())
+                .filter(|path| !path.is_empty()),
             _ => None,
         }
     }
