@@ -354,15 +354,25 @@ impl Sampler {
         Ok(())
     }
 
-    /// `/particles`: every particle in id order, packed as [`particle_layout`].
+    /// `/particles`: every fluid particle in id order, then the wall particles (ids after
+    /// the fluid's), packed as [`particle_layout`].
     fn snapshot(&mut self, sim: &mut Simulation, log: &mut LogWriter) -> Result<(), LogError> {
         let t = sim.t;
         let p = &sim.particles;
         let stride = particle_layout::STRIDE as usize;
-        let mut data = vec![0u8; p.len() * stride];
+        let walls = sim.wall_particles();
+        let n_walls = walls.map_or(0, |w| w.len());
+        let mut data = vec![0u8; (p.len() + n_walls) * stride];
+        let mut put = |id: usize, floats: [f64; 7], kind: u8| {
+            let rec = &mut data[id * stride..(id + 1) * stride];
+            for (k, v) in floats.iter().enumerate() {
+                rec[4 * k..4 * k + 4].copy_from_slice(&(*v as f32).to_le_bytes());
+            }
+            let io = particle_layout::ID_OFFSET as usize;
+            rec[io..io + 4].copy_from_slice(&(id as u32).to_le_bytes());
+            rec[particle_layout::KIND_OFFSET as usize] = kind;
+        };
         for i in 0..p.len() {
-            let id = p.id[i];
-            let rec = &mut data[id as usize * stride..(id as usize + 1) * stride];
             let floats = [
                 p.x[i],
                 p.y[i],
@@ -372,12 +382,13 @@ impl Sampler {
                 sim.eos.pressure(p.rho[i]),
                 p.rho[i],
             ];
-            for (k, v) in floats.iter().enumerate() {
-                rec[4 * k..4 * k + 4].copy_from_slice(&(*v as f32).to_le_bytes());
+            put(p.id[i] as usize, floats, particle_layout::KIND_FLUID);
+        }
+        if let Some(w) = walls {
+            for j in 0..w.len() {
+                let floats = [w.x[j], w.y[j], 0.0, w.vx[j], w.vy[j], w.p[j], w.rho[j]];
+                put(p.len() + j, floats, w.kind[j]);
             }
-            let io = particle_layout::ID_OFFSET as usize;
-            rec[io..io + 4].copy_from_slice(&id.to_le_bytes());
-            rec[particle_layout::KIND_OFFSET as usize] = particle_layout::KIND_FLUID;
         }
         let msg = messages::PointCloud {
             timestamp: Time::from_seconds(t),
