@@ -29,10 +29,10 @@ pub struct CaseArgs {
     /// The case file (JSON).
     pub case: PathBuf,
     /// Override the duration, s.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub duration: Option<f64>,
     /// Override the particle spacing resolution.dp, m.
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     pub dp: Option<f64>,
     /// Override any case value by key path, e.g. --set wavemaker.period=1.2 (repeatable).
     #[arg(long = "set", value_name = "KEY.PATH=VALUE")]

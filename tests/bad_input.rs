@@ -645,16 +645,16 @@ fn negative_duration_and_dp_flags() {
         &["resolution.dp: must be below"],
     );
     refuse_args("dur-flag-text", &["--duration", "long"], &["--duration"]);
-    // `--duration -1` (space) is refused by clap before the case is read: still exit 2.
+    // `--duration -1` (space) reads -1 as the value, and validation names the field.
     refuse_args(
         "dur-flag-space",
         &["--duration", "-1"],
-        &["unexpected argument '-1'"],
+        &["duration: must be a positive"],
     );
     refuse_args(
         "dp-flag-space",
         &["--dp", "-0.01"],
-        &["unexpected argument"],
+        &["resolution.dp: must be a positive"],
     );
 }
 

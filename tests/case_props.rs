@@ -370,10 +370,9 @@ proptest! {
 
     /// The same with values of all 17 digits, as a case derived in code or by a sweep has.
     /// serde_json parses such floats to within one ulp unless its `float_roundtrip` feature is
-    /// on (e.g. 0.12631869187726075 reads back as …77), so a case read back from a log is not
-    /// bit-identical to the one that ran. Un-ignore once the workspace enables that feature.
+    /// on (e.g. 0.12631869187726075 read back as …77), so the workspace enables it: a case read
+    /// back from a log is bit-identical to the one that ran.
     #[test]
-    #[ignore = "needs serde_json's float_roundtrip feature"]
     fn resolved_case_round_trips_every_float(v in arb_valid_case()) {
         round_trip(v)?;
     }
