@@ -111,6 +111,7 @@ pub struct Simulation {
     sample_rates: Vec<Rate>,
     pressure: Vec<f64>,
     p_over_rho2: Vec<f64>,
+    diffused: Vec<f64>,
     packed: Vec<Neighbour>,
     saved: Saved,
     scratch: Vec<f64>,
@@ -192,6 +193,7 @@ impl Simulation {
             ph.sound_speed,
             ph.rho0,
             ph.gravity,
+            case.tank.water_depth,
         );
         let particles = initial_particles(case, &eos);
         let support = kernel.support();
@@ -228,6 +230,7 @@ impl Simulation {
             sample_rates: Vec::new(),
             pressure: Vec::new(),
             p_over_rho2: Vec::new(),
+            diffused: Vec::new(),
             packed: Vec::new(),
             saved: Saved::default(),
             scratch: Vec::new(),
@@ -316,14 +319,26 @@ impl Simulation {
         };
         let (viscosity, diffusion, gravity) =
             (self.viscosity, self.diffusion, self.case.physics.gravity);
+        self.particles
+            .rho
+            .par_iter()
+            .zip(&self.particles.y)
+            .map(|(&rho, &y)| diffusion.diffused(&eos, rho, y))
+            .collect_into_vec(&mut self.diffused);
         pack(
             &self.grid,
             &self.particles,
             &self.p_over_rho2,
+            &self.diffused,
             &mut self.packed,
         );
-        let (grid, p, por2, packed) =
-            (&self.grid, &self.particles, &self.p_over_rho2, &self.packed);
+        let (grid, p, por2, psi, packed) = (
+            &self.grid,
+            &self.particles,
+            &self.p_over_rho2,
+            &self.diffused,
+            &self.packed,
+        );
         match self.kernel {
             KernelChoice::CubicSpline(kernel) => {
                 let terms = Terms {
@@ -333,7 +348,7 @@ impl Simulation {
                     wall,
                     gravity,
                 };
-                fluid_rates(&terms, grid, packed, p, por2, out);
+                fluid_rates(&terms, grid, packed, p, por2, psi, out);
             }
             KernelChoice::WendlandC2(kernel) => {
                 let terms = Terms {
@@ -343,7 +358,7 @@ impl Simulation {
                     wall,
                     gravity,
                 };
-                fluid_rates(&terms, grid, packed, p, por2, out);
+                fluid_rates(&terms, grid, packed, p, por2, psi, out);
             }
         }
         // Summed in index order: deterministic.

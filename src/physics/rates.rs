@@ -36,12 +36,20 @@ pub struct Neighbour {
     pub rho: f64,
     pub mass: f64,
     pub p_over_rho2: f64,
+    /// The density-diffusion quantity ψ.
+    pub diffused: f64,
     /// Index in the particle arrays.
     pub index: u32,
 }
 
 /// Pack the fluid particles in the grid's cell order.
-pub fn pack(grid: &CellGrid, p: &Particles, p_over_rho2: &[f64], out: &mut Vec<Neighbour>) {
+pub fn pack(
+    grid: &CellGrid,
+    p: &Particles,
+    p_over_rho2: &[f64],
+    diffused: &[f64],
+    out: &mut Vec<Neighbour>,
+) {
     grid.cell_order()
         .par_iter()
         .map(|&j| {
@@ -54,6 +62,7 @@ pub fn pack(grid: &CellGrid, p: &Particles, p_over_rho2: &[f64], out: &mut Vec<N
                 rho: p.rho[j],
                 mass: p.mass[j],
                 p_over_rho2: p_over_rho2[j],
+                diffused: diffused[j],
                 index: j as u32,
             }
         })
@@ -79,7 +88,8 @@ pub struct Terms<'a, K: Kernel> {
     pub gravity: f64,
 }
 
-/// Compute the rate of every fluid particle into `out`. `p_over_rho2[i]` = p_i/ρ_i²;
+/// Compute the rate of every fluid particle into `out`. `p_over_rho2[i]` = p_i/ρ_i², and
+/// `diffused[i]` the density-diffusion quantity ψ_i;
 /// `packed` is the fluid [`pack`]ed in `grid`'s cell order.
 pub fn fluid_rates<K: Kernel>(
     terms: &Terms<K>,
@@ -87,6 +97,7 @@ pub fn fluid_rates<K: Kernel>(
     packed: &[Neighbour],
     p: &Particles,
     p_over_rho2: &[f64],
+    diffused: &[f64],
     out: &mut Vec<Rate>,
 ) {
     let support2 = terms.kernel.support().powi(2);
@@ -111,10 +122,8 @@ pub fn fluid_rates<K: Kernel>(
                     let (m_j, rho_j) = (nj.mass, nj.rho);
                     r.drho += continuity(m_j, vij, grad);
                     if terms.diffusion.is_active() {
-                        r.drho +=
-                            terms
-                                .diffusion
-                                .term(rho_i, rho_j, rij.1, r2 * f, r2, m_j / rho_j);
+                        let psi = (diffused[i], nj.diffused);
+                        r.drho += terms.diffusion.term(psi.0, psi.1, r2 * f, r2, m_j / rho_j);
                     }
                     let pi_ij = match terms.viscosity {
                         ViscousTerm::Artificial(av) => av.pi(rij, vij, r2, rho_i, rho_j),
