@@ -23,6 +23,8 @@ pub struct CaseInfo {
     pub name: Option<String>,
     pub scheme: Option<String>,
     pub depth: Option<f64>,
+    /// `tank.water_length`: the initial water ends there (a dam break's column width).
+    pub water_length: Option<f64>,
     pub gravity: f64,
     pub length: Option<f64>,
     pub beach_toe: Option<f64>,
@@ -50,6 +52,7 @@ impl CaseInfo {
                     .ok()
                     .and_then(|v| v.as_str().map(String::from)),
                 depth: Some(c.tank.water_depth),
+                water_length: c.tank.water_length,
                 gravity: c.physics.gravity,
                 length: Some(c.tank.length),
                 beach_toe: c.tank.beach.map(|b| b.toe),
@@ -92,6 +95,7 @@ impl CaseInfo {
                     name: json.get("name").and_then(Value::as_str).map(String::from),
                     scheme: json.get("scheme").and_then(Value::as_str).map(String::from),
                     depth: num("/tank/water_depth"),
+                    water_length: num("/tank/water_length"),
                     gravity: num("/physics/gravity").unwrap_or(9.81),
                     length: num("/tank/length"),
                     beach_toe: num("/tank/beach/toe"),

@@ -473,7 +473,7 @@ fn max_abs_delta(a: &Value, b: &Value) -> f64 {
 }
 
 /// A decoded foxglove.PointCloud: field name → values of every point.
-fn decode_cloud(v: &Value) -> Result<Vec<(String, Vec<f64>)>, String> {
+pub(crate) fn decode_cloud(v: &Value) -> Result<Vec<(String, Vec<f64>)>, String> {
     let stride = v
         .get("point_stride")
         .and_then(Value::as_u64)

@@ -4,6 +4,7 @@
 
 mod case_info;
 mod cli;
+mod dam_break;
 mod diff;
 mod error;
 mod fit;

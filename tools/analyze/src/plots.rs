@@ -4,7 +4,8 @@
 //!
 //! Figures: each gauge's time series with the fitted first and second harmonics and the
 //! analysis window shaded; the surface profile against the Eq. (17) fit (the paper's Fig. 5b);
-//! H/S against kh on the Eq. (15) curve (Fig. 5a); the energy terms against time.
+//! H/S against kh on the Eq. (15) curve (Fig. 5a); the energy terms against time; a dam
+//! break's surge front Z against T with Martin & Moyce's points and Ritter's line.
 
 use std::error::Error as StdError;
 use std::path::{Path, PathBuf};
@@ -56,6 +57,9 @@ pub fn write_all(dir: &Path, a: &Analysis) -> anyhow::Result<Vec<PathBuf>> {
     }
     if !a.energy.is_empty() {
         draw("energy.svg".into(), &|root| energy_plot(root, a))?;
+    }
+    if let Some(d) = a.report.dam_break.as_ref().filter(|d| !d.front.is_empty()) {
+        draw("dam_break.svg".into(), &|root| dam_break_plot(root, d))?;
     }
     Ok(written)
 }
@@ -337,6 +341,68 @@ fn energy_plot(root: &DrawingArea<SVGBackend, Shift>, a: &Analysis) -> DrawResul
             .label(*name)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
     }
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(SeriesLabelPosition::UpperLeft)
+        .draw()?;
+    Ok(())
+}
+
+fn dam_break_plot(
+    root: &DrawingArea<SVGBackend, Shift>,
+    d: &crate::report::DamBreakOut,
+) -> DrawResult {
+    use crate::dam_break::{ritter, MARTIN_MOYCE};
+    let t_max = d
+        .front
+        .iter()
+        .map(|p| p.big_t)
+        .chain([3.2])
+        .fold(0.0f64, f64::max);
+    let z_max = d
+        .front
+        .iter()
+        .map(|p| p.z)
+        .chain(MARTIN_MOYCE.iter().map(|p| p.1))
+        .filter(|z| z.is_finite())
+        .fold(0.0f64, f64::max)
+        .max(4.0)
+        * 1.08;
+    let mut chart = ChartBuilder::on(root)
+        .caption(
+            "dam-break surge front: Z = x/a against T = t sqrt(2g/a)",
+            (FONT, 22),
+        )
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..t_max, 0.0..z_max)?;
+    chart.configure_mesh().x_desc("T").y_desc("Z").draw()?;
+    chart
+        .draw_series(LineSeries::new(
+            d.front.iter().map(|p| (p.big_t, p.z)),
+            BLUE.stroke_width(2),
+        ))?
+        .label("SPH front (/particles)")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
+    chart
+        .draw_series(
+            MARTIN_MOYCE
+                .iter()
+                .map(|&p| Circle::new(p, 5, RED.filled())),
+        )?
+        .label("Martin & Moyce (1952)")
+        .legend(|(x, y)| Circle::new((x + 10, y), 5, RED.filled()));
+    let t_ritter = ((z_max - 1.0) / 2.0).min(t_max);
+    chart
+        .draw_series(LineSeries::new(
+            [(0.0, ritter(0.0)), (t_ritter, ritter(t_ritter))],
+            BLACK.mix(0.5).stroke_width(1),
+        ))?
+        .label("Ritter, Z = 1 + 2T")
+        .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.5)));
     chart
         .configure_series_labels()
         .background_style(WHITE.mix(0.85))

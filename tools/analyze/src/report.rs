@@ -10,6 +10,8 @@ use wavetank::messages::{self, Energy, Flap, Gauge, Surface};
 use wavetank::theory::{self, WaveTheory};
 
 use crate::case_info::CaseInfo;
+use crate::dam_break;
+pub use crate::dam_break::DamBreakOut;
 use crate::fit::{self, HarmonicFit};
 use crate::log_reader::{self, Log};
 use crate::reflection::{self, C};
@@ -37,6 +39,8 @@ pub struct Report {
     pub reflection: ReflectionOut,
     pub decay: DecayOut,
     pub energy: EnergyOut,
+    /// The surge front against Martin & Moyce; null unless the case is a dam break.
+    pub dam_break: Option<DamBreakOut>,
 }
 
 #[derive(Debug, Clone, Default, Serialize)]
@@ -207,7 +211,8 @@ pub fn run(
     let r = &a.report;
     let measured = r.gauges.iter().any(|g| g.height.is_some())
         || r.eq17.rms_relative.is_some()
-        || r.energy.flap_work.is_some();
+        || r.energy.flap_work.is_some()
+        || r.dam_break.as_ref().is_some_and(DamBreakOut::measured);
     Ok(if measured {
         Outcome::Ok
     } else {
@@ -349,6 +354,7 @@ pub fn analyse(log: &Log, window: Option<(f64, f64)>) -> Analysis {
     wavelength.surface_error_pct = surface_wl.1;
     wavelength.surface_reason = surface_wl.2;
     let (energy_out, energy) = energy_analysis(log);
+    let dam_break = dam_break::analyse(log, case.as_ref());
 
     Analysis {
         report: Report {
@@ -365,6 +371,7 @@ pub fn analyse(log: &Log, window: Option<(f64, f64)>) -> Analysis {
             reflection,
             decay,
             energy: energy_out,
+            dam_break,
         },
         theory: theory.ok(),
         gauges: series,
@@ -1145,5 +1152,60 @@ pub fn table(r: &Report) -> String {
         ),
         Some(x) => writeln!(s, "energy: - ({x})"),
     };
+    if let Some(d) = &r.dam_break {
+        dam_break_table(&mut s, d);
+    }
     s
+}
+
+fn dam_break_table(s: &mut String, d: &DamBreakOut) {
+    use std::fmt::Write;
+    let _ = writeln!(
+        s,
+        "dam break: a {} m, column {} m ({}·a), dp {} m, T = t·{} s⁻¹, {} snapshots ({} with a front, {} per unit T)",
+        fmt(d.a, 4),
+        fmt(d.column_height, 4),
+        fmt(d.height_ratio, 3),
+        fmt(d.dp, 4),
+        fmt(d.time_scale, 3),
+        d.snapshots,
+        d.snapshots_with_front,
+        fmt(d.snapshots_per_unit_t, 2)
+    );
+    if let Some(e) = &d.height_ratio_reason {
+        let _ = writeln!(s, "  note: {e}");
+    }
+    if let Some(e) = &d.reason {
+        let _ = writeln!(s, "  surge front: - ({e})");
+        return;
+    }
+    let _ = writeln!(
+        s,
+        "  {:>5} {:>8} {:>8} {:>8} {:>9} {:>8}",
+        "T", "Z M&M", "Z sim", "err%", "Z Ritter", "Ritter%"
+    );
+    for p in &d.points {
+        let _ = writeln!(
+            s,
+            "  {:>5.2} {:>8.2} {:>8} {:>8} {:>9.2} {:>8.1}",
+            p.big_t,
+            p.z_ref,
+            fmt(p.z_sim, 3),
+            fmt(p.error_pct, 2),
+            p.z_ritter,
+            p.ritter_error_pct
+        );
+        if let Some(e) = &p.reason {
+            let _ = writeln!(s, "        {e}");
+        }
+    }
+    let _ = writeln!(
+        s,
+        "  worst |error| against Martin & Moyce: {} % for T ≤ 2.5, {} % for T ≤ 3",
+        fmt(d.worst_abs_error_pct_t_le_2_5, 2),
+        fmt(d.worst_abs_error_pct_t_le_3, 2)
+    );
+    if let Some(e) = &d.worst_reason {
+        let _ = writeln!(s, "  ({e})");
+    }
 }
