@@ -154,6 +154,18 @@ pub struct EnergyOut {
     pub flap_mean_power: Option<f64>,
     pub flap_work_from_power: Option<f64>,
     pub flap_reason: Option<String>,
+    /// The budget from the end of the flap's ramp over a whole number of flap periods (the
+    /// start-up settling of the initial lattice and the flap's reactive, in-phase work cancel
+    /// out of it); null with `after_ramp_reason` when it cannot be formed.
+    pub after_ramp_window: Option<[f64; 2]>,
+    pub after_ramp_periods: Option<usize>,
+    pub after_ramp_flap_work: Option<f64>,
+    pub after_ramp_total_change: Option<f64>,
+    pub after_ramp_dissipated: Option<f64>,
+    pub after_ramp_dissipated_pct_of_flap_work: Option<f64>,
+    /// flap_work − Δtotal from the first sample to the end of the ramp: the start-up transient.
+    pub before_ramp_dissipated: Option<f64>,
+    pub after_ramp_reason: Option<String>,
 }
 
 /// What the figures need besides the report.
@@ -353,7 +365,7 @@ pub fn analyse(log: &Log, window: Option<(f64, f64)>) -> Analysis {
     wavelength.surface_measured = surface_wl.0;
     wavelength.surface_error_pct = surface_wl.1;
     wavelength.surface_reason = surface_wl.2;
-    let (energy_out, energy) = energy_analysis(log);
+    let (energy_out, energy) = energy_analysis(log, case.as_ref().and_then(|c| c.wavemaker));
     let dam_break = dam_break::analyse(log, case.as_ref());
 
     Analysis {
@@ -970,7 +982,59 @@ fn surface_analysis(
     )
 }
 
-fn energy_analysis(log: &Log) -> (EnergyOut, Vec<Energy>) {
+/// Linear interpolation of an `/energy` term at time `t` (inside the series).
+fn energy_at(v: &[Energy], t: f64, f: fn(&Energy) -> f64) -> f64 {
+    let i = v.partition_point(|e| e.t <= t);
+    if i == 0 {
+        return f(&v[0]);
+    }
+    if i == v.len() {
+        return f(&v[v.len() - 1]);
+    }
+    let (a, b) = (&v[i - 1], &v[i]);
+    if b.t <= a.t {
+        return f(a);
+    }
+    let w = (t - a.t) / (b.t - a.t);
+    f(a) + w * (f(b) - f(a))
+}
+
+/// The after-ramp budget: from t = ramp over the largest whole number of flap periods the
+/// record holds (terms interpolated linearly between `/energy` samples).
+fn after_ramp_budget(out: &mut EnergyOut, v: &[Energy], flap: Option<crate::case_info::Flap>) {
+    let Some(flap) = flap else {
+        out.after_ramp_reason = Some("the case has no wavemaker, so there is no ramp".into());
+        return;
+    };
+    if !(flap.period > 0.0) {
+        out.after_ramp_reason = Some("the flap period is not positive".into());
+        return;
+    }
+    let (first, last) = (v[0].t, v[v.len() - 1].t);
+    let t0 = flap.ramp.max(first);
+    let n = ((last - t0) / flap.period + 1e-9).floor();
+    if n < 1.0 {
+        out.after_ramp_reason = Some(format!(
+            "the record ends at {last:.3} s, less than one flap period ({} s) after the ramp ends at {t0:.3} s",
+            flap.period
+        ));
+        return;
+    }
+    let t1 = t0 + n * flap.period;
+    let work = energy_at(v, t1, |e| e.flap_work) - energy_at(v, t0, |e| e.flap_work);
+    let change = energy_at(v, t1, |e| e.total) - energy_at(v, t0, |e| e.total);
+    out.after_ramp_window = Some([t0, t1]);
+    out.after_ramp_periods = Some(n as usize);
+    out.after_ramp_flap_work = Some(work);
+    out.after_ramp_total_change = Some(change);
+    out.after_ramp_dissipated = Some(work - change);
+    out.after_ramp_dissipated_pct_of_flap_work =
+        (work.abs() > 0.0).then(|| 100.0 * (work - change) / work);
+    out.before_ramp_dissipated =
+        Some(energy_at(v, t0, |e| e.flap_work) - (energy_at(v, t0, |e| e.total) - v[0].total));
+}
+
+fn energy_analysis(log: &Log, flap: Option<crate::case_info::Flap>) -> (EnergyOut, Vec<Energy>) {
     let mut out = EnergyOut::default();
     let mut series = Vec::new();
     match log.channel(messages::TOPIC_ENERGY) {
@@ -993,6 +1057,7 @@ fn energy_analysis(log: &Log) -> (EnergyOut, Vec<Energy>) {
                 out.mass_initial = Some(a.mass);
                 out.mass_final = Some(b.mass);
                 out.mass_drift_pct = (a.mass != 0.0).then(|| 100.0 * (b.mass - a.mass) / a.mass);
+                after_ramp_budget(&mut out, &v, flap);
                 series = v;
             }
         },
@@ -1152,6 +1217,24 @@ pub fn table(r: &Report) -> String {
         ),
         Some(x) => writeln!(s, "energy: - ({x})"),
     };
+    if e.reason.is_none() {
+        let _ = match (&e.after_ramp_reason, e.after_ramp_window) {
+            (None, Some(w)) => writeln!(
+                s,
+                "energy after the ramp ({:.3}-{:.3} s, {} periods): flap work {} J/m, Δtotal {} J/m, dissipated {} J/m ({} %); before the ramp: dissipated {} J/m",
+                w[0],
+                w[1],
+                e.after_ramp_periods.unwrap_or(0),
+                fmt(e.after_ramp_flap_work, 5),
+                fmt(e.after_ramp_total_change, 5),
+                fmt(e.after_ramp_dissipated, 5),
+                fmt(e.after_ramp_dissipated_pct_of_flap_work, 2),
+                fmt(e.before_ramp_dissipated, 5)
+            ),
+            (Some(x), _) => writeln!(s, "energy after the ramp: - ({x})"),
+            _ => Ok(()),
+        };
+    }
     if let Some(d) = &r.dam_break {
         dam_break_table(&mut s, d);
     }
