@@ -464,3 +464,26 @@ pub fn report_json(path: &Path, extra: &[&str]) -> Value {
     serde_json::from_slice(&o.stdout)
         .unwrap_or_else(|e| panic!("report --json is not JSON ({e}): {}", stdout(&o)))
 }
+
+/// A particle cloud of given points (x, y, kind) in the packed layout of DESIGN.md §3.
+pub fn cloud_of(t: f64, points: &[(f64, f64, u8)]) -> messages::PointCloud {
+    use base64::Engine;
+    let stride = messages::particle_layout::STRIDE as usize;
+    let mut data = Vec::with_capacity(points.len() * stride);
+    for (id, &(x, y, kind)) in points.iter().enumerate() {
+        for v in [x, y, 0.0, 0.0, 0.0, 0.0, 1000.0] {
+            data.extend_from_slice(&(v as f32).to_le_bytes());
+        }
+        data.extend_from_slice(&(id as u32).to_le_bytes());
+        data.push(kind);
+        data.extend_from_slice(&[0, 0, 0]);
+    }
+    messages::PointCloud {
+        timestamp: messages::Time::from_seconds(t),
+        frame_id: "tank".into(),
+        pose: messages::Pose::IDENTITY,
+        point_stride: messages::particle_layout::STRIDE,
+        fields: messages::particle_layout::fields(),
+        data: base64::engine::general_purpose::STANDARD.encode(data),
+    }
+}
