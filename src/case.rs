@@ -61,6 +61,9 @@ pub struct Beach {
 pub struct Absorber {
     pub start: f64,
     pub length: f64,
+    /// Velocity relaxation rate at the end wall, 1/s (default: twice the flap's σ).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rate: Option<f64>,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -394,6 +397,9 @@ impl Case {
         if let Some(a) = t.absorber {
             in_range("tank.absorber.start", a.start, 0.0, t.length, false)?;
             positive("tank.absorber.length", a.length)?;
+            if let Some(rate) = a.rate {
+                in_range("tank.absorber.rate", rate, 0.0, 1e4, true)?;
+            }
             if (a.start + a.length - t.length).abs() > 1e-9 * t.length.max(1.0) {
                 return field(
                     "tank.absorber.length",
@@ -689,7 +695,7 @@ impl CaseInput {
             integrator,
             cfl
         );
-        Ok(Case {
+        let mut case = Case {
             name: self.name,
             description: self.description,
             tank: self.tank,
@@ -700,7 +706,13 @@ impl CaseInput {
             duration: self.duration,
             gauges: self.gauges,
             output: self.output,
-        })
+        };
+        // Write the absorber's default rate out, like every preset value.
+        let rate = crate::absorber::default_rate(&case);
+        if let Some(a) = case.tank.absorber.as_mut() {
+            a.rate.get_or_insert(rate);
+        }
+        Ok(case)
     }
 }
 

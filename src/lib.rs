@@ -5,6 +5,7 @@
 //! chosen scheme; [`output`] samples gauges, surface, flap, energy and snapshots into one MCAP log
 //! ([`log_writer`]) whose message types live in [`messages`].
 
+pub mod absorber;
 pub mod boundary;
 pub mod case;
 pub mod check;

@@ -3,6 +3,7 @@
 
 use rayon::prelude::*;
 
+use crate::absorber::Absorber;
 use crate::boundary::WallParticles;
 use crate::case::{Boundary, Case, IntegratorName, KernelName, Viscosity};
 use crate::eos::Tait;
@@ -104,6 +105,7 @@ pub struct Simulation {
     diffusion: DensityDiffusion,
     tank: Tank,
     flap: Option<Flap>,
+    absorber: Option<Absorber>,
     grid: CellGrid,
     grid_current: bool,
     rates: Vec<Rate>,
@@ -223,6 +225,7 @@ impl Simulation {
             viscosity,
             diffusion,
             tank: Tank::new(case),
+            absorber: Absorber::for_case(case),
             flap: case.wavemaker.map(|w| Flap::new(&w, case.tank.water_depth)),
             grid,
             grid_current: false,
@@ -395,6 +398,9 @@ impl Simulation {
         match self.case.physics.integrator {
             IntegratorName::Leapfrog => self.leapfrog(dt),
             IntegratorName::Symplectic => self.symplectic(dt),
+        }
+        if let Some(a) = &self.absorber {
+            a.damp(&mut self.particles, dt);
         }
         self.t += dt;
         self.step += 1;

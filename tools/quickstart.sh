@@ -3,7 +3,7 @@
 # with linear wave theory and wavemaker theory (Eq. 15).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-cargo build --release --quiet --bin wavetank --bin wavetank-analyze
+cargo build --release --quiet --workspace --bins
 mkdir -p runs
 ./target/release/wavetank run cases/quickstart.json --out runs/quickstart.mcap --force
 ./target/release/wavetank-analyze report runs/quickstart.mcap --plots runs/quickstart-plots

@@ -1,0 +1,238 @@
+#!/usr/bin/env python3
+"""Run the validation suite (cases/validation/) and write docs/validation.md.
+
+Every case runs with both presets (`modern`, `paper`) at the suite's resolution and at 2·dp;
+every log is analysed by `wavetank-analyze report --json` (flap cases) or read directly (rest
+tank, dam break). This is a benchmark, not a unit test: it takes hours at the suite
+resolution. Logs go to runs/validation/; an existing finished log is reused with --reuse.
+
+usage: tools/validate.py [--cases NAME ...] [--schemes modern paper] [--resolutions suite coarse]
+                         [--reuse] [--out docs/validation.md]
+
+Reading the particle snapshots needs the official `mcap` Python package; without it the script
+re-runs itself inside runs/.venv after installing it there.
+"""
+import argparse, base64, json, math, os, struct, subprocess, sys, time
+
+ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+WAVETANK = os.path.join(ROOT, "target", "release", "wavetank")
+ANALYZE = os.path.join(ROOT, "target", "release", "wavetank-analyze")
+MARTIN_MOYCE = [(0.84, 1.22), (1.43, 1.67), (1.83, 2.11), (2.20, 2.56), (2.51, 3.00),
+                (2.65, 3.22), (2.83, 3.44), (2.98, 3.67)]
+
+try:
+    from mcap.reader import make_reader
+except ImportError:  # re-run inside a private venv with the official reader
+    venv = os.path.join(ROOT, "runs", ".venv")
+    py = os.path.join(venv, "bin", "python")
+    if os.environ.get("WAVETANK_VALIDATE_VENV"):
+        sys.exit("validate.py: cannot import mcap even inside runs/.venv")
+    if not os.path.exists(py):
+        subprocess.check_call([sys.executable, "-m", "venv", venv])
+        subprocess.check_call([py, "-m", "pip", "install", "-q", "mcap"])
+    os.environ["WAVETANK_VALIDATE_VENV"] = "1"
+    os.execv(py, [py] + sys.argv)
+
+
+def theory(case):
+    """Dispersion (Newton), group velocity and Eq. (15) for a flap case."""
+    g, h = case["physics"]["gravity"], case["tank"]["water_depth"]
+    w = case["wavemaker"]
+    s = 2 * math.pi / w["period"]
+    k = s * s / g / math.sqrt(math.tanh(s * s * h / g))
+    for _ in range(60):
+        f = g * k * math.tanh(k * h) - s * s
+        k -= f / (g * math.tanh(k * h) + g * k * h / math.cosh(k * h) ** 2)
+    kh = k * h
+    cg = 0.5 * (1 + 2 * kh / math.sinh(2 * kh)) * s / k
+    return {"k": k, "kh": kh, "cg": cg, "lambda": 2 * math.pi / k, "T": w["period"], "ramp": w.get("ramp", 0.0)}
+
+
+def read_log(path, topics):
+    out = {t: [] for t in topics}
+    with open(path, "rb") as f:
+        r = make_reader(f)
+        case = None
+        for m in r.iter_metadata():
+            if m.name == "case":
+                case = json.loads(m.metadata["json"])
+        for _, ch, msg in r.iter_messages(topics=topics):
+            out[ch.topic].append(json.loads(msg.data))
+    return case, out
+
+
+def cloud(msg):
+    """Decode a foxglove.PointCloud of the wavetank layout into rows of dicts."""
+    raw = base64.b64decode(msg["data"])
+    stride = msg["point_stride"]
+    fields = {f["name"]: f for f in msg["fields"]}
+    fmt = {1: "B", 5: "I", 7: "f"}
+    rows = []
+    for i in range(len(raw) // stride):
+        rec = {}
+        for name, f in fields.items():
+            rec[name] = struct.unpack_from("<" + fmt[f["type"]], raw, i * stride + f["offset"])[0]
+        rows.append(rec)
+    return rows
+
+
+def run(case_path, scheme, dp, out, reuse):
+    if reuse and os.path.exists(out):
+        return None
+    cmd = [WAVETANK, "run", case_path, "--set", f"scheme={scheme}", "--dp", repr(dp), "--out", out, "--force", "--quiet"]
+    t0 = time.time()
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    wall = time.time() - t0
+    if p.returncode != 0:
+        print(p.stderr, file=sys.stderr)
+    return {"wall_s": wall, "exit": p.returncode, "stderr": p.stderr.strip().splitlines()[-1:] }
+
+
+def analyse_flap(log, case):
+    th = theory(case)
+    far = max(g["x"] for g in case["gauges"])
+    # The gauge windows of DESIGN.md §5 end when waves reflected at the absorber's start could
+    # return; with a working absorber that is too strict for the far gauges, so one window
+    # from the far gauge's settled front to the end of the run is used for every gauge.
+    t0 = th["ramp"] + far / th["cg"] + 2 * th["T"]
+    t1 = case["duration"]
+    p = subprocess.run([ANALYZE, "report", log, "--json", "--window", f"{t0}:{t1}"], capture_output=True, text=True)
+    rep = json.loads(p.stdout) if p.stdout.strip().startswith("{") else {"error": p.stderr}
+    rep["_window"] = [t0, t1]
+    rep["_theory"] = th
+    return rep
+
+
+def analyse_rest(log):
+    case, ch = read_log(log, ["/particles", "/solver"])
+    h, g, rho0 = case["tank"]["water_depth"], case["physics"]["gravity"], case["physics"]["rho0"]
+    dp = case["resolution"]["dp"]
+    last = cloud(ch["/particles"][-1])
+    fluid = [r for r in last if r["kind"] == 0]
+    bottom = [r for r in fluid if r["y"] < dp]
+    bed = sum(r["p"] + rho0 * g * r["y"] for r in bottom) / len(bottom)
+    vmax = max(m["max_speed"] for m in ch["/solver"] if m["t"] >= case["duration"] - 1e-9)
+    rms = math.sqrt(sum((r["p"] - rho0 * g * (h - r["y"])) ** 2 for r in fluid) / len(fluid))
+    return {"bed_error_pct": 100 * (bed / (rho0 * g * h) - 1), "vmax_over_sqrt_gh": vmax / math.sqrt(g * h),
+            "pressure_rms_pct": 100 * rms / (rho0 * g * h), "t": ch["/solver"][-1]["t"]}
+
+
+def analyse_dam(log):
+    case, ch = read_log(log, ["/particles"])
+    a, g, dp = case["tank"]["water_length"], case["physics"]["gravity"], case["resolution"]["dp"]
+    scale = math.sqrt(2 * g / a)
+    series = []
+    for m in ch["/particles"]:
+        t = m["timestamp"]["sec"] + 1e-9 * m["timestamp"]["nsec"]
+        xs = [r["x"] for r in cloud(m) if r["kind"] == 0 and r["y"] < 2 * dp]
+        series.append((t * scale, max(xs) / a))
+    rows = []
+    for T, Z in MARTIN_MOYCE:
+        for (ta, za), (tb, zb) in zip(series, series[1:]):
+            if ta <= T <= tb:
+                zs = za + (zb - za) * (T - ta) / (tb - ta)
+                rows.append({"T": T, "Z_ref": Z, "Z": zs, "error_pct": 100 * (zs / Z - 1)})
+                break
+    return {"rows": rows,
+            "worst_T25": max((abs(r["error_pct"]) for r in rows if r["T"] <= 2.5), default=None),
+            "worst_T3": max((abs(r["error_pct"]) for r in rows if r["T"] <= 3.0), default=None)}
+
+
+def fmt(v, spec="{:+.2f}"):
+    return "–" if v is None else spec.format(v)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--cases", nargs="*")
+    ap.add_argument("--schemes", nargs="*", default=["modern", "paper"])
+    ap.add_argument("--resolutions", nargs="*", default=["suite", "coarse"])
+    ap.add_argument("--reuse", action="store_true")
+    ap.add_argument("--out", default=os.path.join(ROOT, "docs", "validation.md"))
+    args = ap.parse_args()
+    subprocess.check_call(["cargo", "build", "--release", "--quiet", "--workspace", "--bins"], cwd=ROOT)
+    os.makedirs(os.path.join(ROOT, "runs", "validation"), exist_ok=True)
+    vdir = os.path.join(ROOT, "cases", "validation")
+    names = sorted(f[:-5] for f in os.listdir(vdir) if f.endswith(".json"))
+    if args.cases:
+        names = [n for n in names if n in args.cases]
+    results = []
+    for name in names:
+        path = os.path.join(vdir, name + ".json")
+        base = json.load(open(path))
+        for scheme in args.schemes:
+            for res in args.resolutions:
+                dp = base["resolution"]["dp"] * (2 if res == "coarse" else 1)
+                log = os.path.join(ROOT, "runs", "validation", f"{name}-{scheme}-{res}.mcap")
+                print(f"== {name} {scheme} {res} (dp = {dp:g} m)", flush=True)
+                info = run(path, scheme, dp, log, args.reuse) or {}
+                entry = {"case": name, "scheme": scheme, "res": res, "dp": dp, **info}
+                if not os.path.exists(log):
+                    entry["error"] = "no log"
+                elif name.startswith("flap"):
+                    entry["report"] = analyse_flap(log, read_log(log, [])[0])
+                elif name == "rest":
+                    entry["rest"] = analyse_rest(log)
+                elif name == "dam_break":
+                    entry["dam"] = analyse_dam(log)
+                results.append(entry)
+                json.dump(results, open(os.path.join(ROOT, "runs", "validation", "results.json"), "w"), indent=1)
+    write_markdown(results, args.out)
+
+
+def write_markdown(results, out):
+    L = ["# Validation", "",
+         "Generated by `tools/validate.py` (see its header); numbers are measured by `wavetank-analyze`",
+         "from the logs, on this machine kind (2 cores). `suite` is the resolution of",
+         "`cases/validation/`, `coarse` is 2·dp. Heights are against Eq. (15) at the exact k, wavelength",
+         "against the full dispersion relation; all gauges are analysed in one window from the far",
+         "gauge's settled front to the end (see `analyse_flap`).", ""]
+    flap = [r for r in results if "report" in r]
+    if flap:
+        L += ["## Flap cases", "",
+              "| case | scheme | dp (m) | run (s) | H err first gauge % | H err worst % | T err worst % | λ err % | decay %/λ | reflection | dissipated % |",
+              "|---|---|---|---|---|---|---|---|---|---|---|"]
+        for r in flap:
+            rep = r["report"]
+            gs = [g for g in rep.get("gauges", []) if g.get("height_error_pct") is not None]
+            first = gs[0]["height_error_pct"] if gs else None
+            worst_h = max((g["height_error_pct"] for g in gs), key=abs, default=None)
+            worst_t = max((g["period_error_pct"] for g in gs if g.get("period_error_pct") is not None), key=abs, default=None)
+            wl = (rep.get("wavelength") or {}).get("error_pct")
+            dec = (rep.get("decay") or {}).get("pct_per_wavelength")
+            refl = (rep.get("reflection") or {}).get("coefficient")
+            en = (rep.get("energy") or {}).get("dissipated_pct_of_flap_work")
+            L.append(f"| {r['case']} | {r['scheme']} | {r['dp']:g} | {fmt(r.get('wall_s'), '{:.0f}')} | {fmt(first)} | {fmt(worst_h)} | {fmt(worst_t)} | {fmt(wl)} | {fmt(dec)} | {fmt(refl, '{:.3f}')} | {fmt(en, '{:.0f}')} |")
+        L.append("")
+        for r in flap:
+            rep = r["report"]
+            L += [f"### {r['case']}, {r['scheme']}, dp = {r['dp']:g} m", "",
+                  "| gauge | x (m) | H (m) | H theory (m) | H err % | T (s) | T err % |", "|---|---|---|---|---|---|---|"]
+            for g in rep.get("gauges", []):
+                L.append(f"| {g['name']} | {g['x']:g} | {fmt(g.get('height'), '{:.5f}')} | {fmt(g.get('height_theory'), '{:.5f}')} | {fmt(g.get('height_error_pct'))} | {fmt(g.get('period'), '{:.4f}')} | {fmt(g.get('period_error_pct'))} |")
+            L.append("")
+    rest = [r for r in results if "rest" in r]
+    if rest:
+        L += ["## Tank at rest (5 s)", "", "| scheme | dp (m) | bed pressure err % | pressure RMS vs ρ0 g (h − y), % of ρ0 g h | max |v| / √(g h) |", "|---|---|---|---|---|"]
+        for r in rest:
+            s = r["rest"]
+            L.append(f"| {r['scheme']} | {r['dp']:g} | {fmt(s['bed_error_pct'])} | {fmt(s['pressure_rms_pct'], '{:.2f}')} | {fmt(s['vmax_over_sqrt_gh'], '{:.4f}')} |")
+        L.append("")
+    dam = [r for r in results if "dam" in r]
+    if dam:
+        L += ["## Dam break against Martin & Moyce (1952), no time shift", "",
+              "| scheme | dp (m) | " + " | ".join(f"T={T}" for T, _ in MARTIN_MOYCE) + " | worst T≤2.5 | worst T≤3 |",
+              "|---|---|" + "---|" * (len(MARTIN_MOYCE) + 2)]
+        for r in dam:
+            d = r["dam"]
+            cells = {row["T"]: fmt(row["error_pct"], "{:+.1f}") for row in d["rows"]}
+            L.append(f"| {r['scheme']} | {r['dp']:g} | " + " | ".join(cells.get(T, "–") for T, _ in MARTIN_MOYCE)
+                     + f" | {fmt(d['worst_T25'], '{:.1f}')} | {fmt(d['worst_T3'], '{:.1f}')} |")
+        L.append("")
+    os.makedirs(os.path.dirname(out), exist_ok=True)
+    open(out, "w").write("\n".join(L) + "\n")
+    print("wrote", out)
+
+
+if __name__ == "__main__":
+    main()
