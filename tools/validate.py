@@ -149,14 +149,21 @@ def main():
     ap.add_argument("--resolutions", nargs="*", default=["suite", "coarse"])
     ap.add_argument("--reuse", action="store_true")
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "validation.md"))
+    ap.add_argument("--report-only", action="store_true", help="rewrite the markdown from runs/validation/results.json")
     args = ap.parse_args()
+    store = os.path.join(ROOT, "runs", "validation", "results.json")
+    previous = json.load(open(store)) if os.path.exists(store) else []
+    if args.report_only:
+        write_markdown(previous, args.out)
+        return
     subprocess.check_call(["cargo", "build", "--release", "--quiet", "--workspace", "--bins"], cwd=ROOT)
     os.makedirs(os.path.join(ROOT, "runs", "validation"), exist_ok=True)
     vdir = os.path.join(ROOT, "cases", "validation")
     names = sorted(f[:-5] for f in os.listdir(vdir) if f.endswith(".json"))
     if args.cases:
         names = [n for n in names if n in args.cases]
-    results = []
+    results = previous
+    key = lambda r: (r["case"], r["scheme"], r["res"])
     for name in names:
         path = os.path.join(vdir, name + ".json")
         base = json.load(open(path))
@@ -165,7 +172,10 @@ def main():
                 dp = base["resolution"]["dp"] * (2 if res == "coarse" else 1)
                 log = os.path.join(ROOT, "runs", "validation", f"{name}-{scheme}-{res}.mcap")
                 print(f"== {name} {scheme} {res} (dp = {dp:g} m)", flush=True)
-                info = run(path, scheme, dp, log, args.reuse) or {}
+                info = run(path, scheme, dp, log, args.reuse)
+                if info is None:  # reused log: keep its recorded run time
+                    old = [r for r in results if key(r) == (name, scheme, res)]
+                    info = {k: old[0][k] for k in ("wall_s", "exit", "stderr") if old and k in old[0]}
                 entry = {"case": name, "scheme": scheme, "res": res, "dp": dp, **info}
                 if not os.path.exists(log):
                     entry["error"] = "no log"
@@ -175,8 +185,9 @@ def main():
                     entry["rest"] = analyse_rest(log)
                 elif name == "dam_break":
                     entry["dam"] = analyse_dam(log)
-                results.append(entry)
-                json.dump(results, open(os.path.join(ROOT, "runs", "validation", "results.json"), "w"), indent=1)
+                results = [r for r in results if key(r) != key(entry)] + [entry]
+                results.sort(key=key)
+                json.dump(results, open(store, "w"), indent=1)
     write_markdown(results, args.out)
 
 
