@@ -1006,7 +1006,7 @@ fn after_ramp_budget(out: &mut EnergyOut, v: &[Energy], flap: Option<crate::case
         out.after_ramp_reason = Some("the case has no wavemaker, so there is no ramp".into());
         return;
     };
-    if !(flap.period > 0.0) {
+    if flap.period.is_nan() || flap.period <= 0.0 {
         out.after_ramp_reason = Some("the flap period is not positive".into());
         return;
     }
