@@ -101,6 +101,15 @@ fn incident_and_reflected_waves_with_noise_come_back() {
     // Energy budget: flap work P t, total 0.9 P t → 10 % dissipated; mass drifts 1e-6/s.
     assert!((num(&r, "/energy/dissipated_pct_of_flap_work") - 10.0).abs() < 1e-6);
     assert!((num(&r, "/energy/mass_drift_pct") - 100.0 * 1e-6 * s.duration).abs() < 1e-6);
+    // After the ramp, over whole periods: the synthetic budget dissipates 10 % at every instant.
+    let n = ((s.duration - s.ramp) / s.period).floor();
+    assert_eq!(num(&r, "/energy/after_ramp_periods"), n);
+    assert!((num(&r, "/energy/after_ramp_window/1") - (s.ramp + n * s.period)).abs() < 1e-9);
+    assert!((num(&r, "/energy/after_ramp_flap_work") - 0.05 * n * s.period).abs() < 1e-9);
+    assert!((num(&r, "/energy/after_ramp_dissipated_pct_of_flap_work") - 10.0).abs() < 1e-6);
+    assert!((num(&r, "/energy/before_ramp_dissipated") - 0.1 * 0.05 * s.ramp).abs() < 1e-9);
+    assert!(r["energy"]["after_ramp_reason"].is_null());
+    assert!(r["dam_break"].is_null());
     assert!(r["decay"]["reason"].is_null());
     assert!(num(&r, "/decay/pct_per_wavelength").abs() < 1.0);
     assert_eq!(r["format_version"], "1");

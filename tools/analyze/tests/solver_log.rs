@@ -94,6 +94,10 @@ fn report_and_diff_on_a_real_solver_log() {
     );
     assert!(h.unwrap() > 0.0);
     assert!(r["energy"]["flap_work"].is_number(), "{}", r["energy"]);
+    // 4.5 s, ramp 0.3 s, T 0.8 s: five whole periods after the ramp.
+    assert_eq!(r["energy"]["after_ramp_periods"], 5, "{}", r["energy"]);
+    assert!(r["energy"]["after_ramp_dissipated"].is_number());
+    assert!(r["dam_break"].is_null());
     assert_eq!(r["status"], "finished");
 
     let plots = dir.join("plots");
