@@ -1177,11 +1177,13 @@ mod tests {
         let case = Case::from_value(v).unwrap();
         assert_eq!(case.gauges[1].x, 0.8);
         assert_eq!(case.gauges[2].x, 0.9);
+        // The resolved case writes the absorber's default rate out.
         assert_eq!(
             case.tank.absorber,
             Some(Absorber {
                 start: 4.5,
-                length: 0.5
+                length: 0.5,
+                rate: Some(crate::absorber::default_rate(&case)),
             })
         );
         assert_eq!(case.scheme, SchemeName::Paper);
