@@ -1,14 +1,21 @@
 //! `wavetank check`: the derived numbers a user needs before a long run.
 
 use std::fmt::Write as _;
+use std::path::Path;
 use std::time::Instant;
 
-use crate::case::Case;
+use crate::case::{Boundary, Case};
+use crate::physics::rates::{Neighbour, Rate};
 use crate::simulation::Simulation;
 use crate::theory::WaveTheory;
 
 /// Bytes per particle of a `/particles` snapshot before compression (base64 of 36 bytes).
 const SNAPSHOT_BYTES_PER_PARTICLE: f64 = 48.0;
+/// Bytes of an MCAP message record and its index entry besides the payload.
+const MESSAGE_OVERHEAD: f64 = 31.0 + 16.0;
+/// Memory a run needs whatever its size: the binary, thread stacks, zstd contexts, the
+/// 1 MiB chunk buffers.
+const FIXED_MEMORY: f64 = 16.0 * 1024.0 * 1024.0;
 /// Steps timed to estimate the run time.
 const CALIBRATION_STEPS: u64 = 10;
 
@@ -60,21 +67,14 @@ impl CaseSummary {
                 None => (g.name.clone(), g.x, f64::NAN, f64::NAN, 0.0),
             })
             .collect();
-        let o = case.output;
-        let d = case.duration;
-        let n = sim.particles.len() as f64;
-        let surface_points = case.tank.length / o.surface_dx.unwrap_or(case.resolution.dp);
-        let snapshots = 2.0 + d * o.snapshot_rate;
-        let log_bytes = d * o.gauge_rate * 40.0 * case.gauges.len() as f64
-            + d * o.surface_rate * 20.0 * surface_points
-            + d * o.energy_rate * 600.0
-            + snapshots * SNAPSHOT_BYTES_PER_PARTICLE * n;
+        let n = sim.particles.len() as f64 + sim.wall_particles().map_or(0, |w| w.len()) as f64;
+        let log_bytes = Resources::log_bytes(case, n);
         CaseSummary {
             particles: sim.particles.len(),
             smoothing_length: sim.h,
             sound_speed: sim.eos.c0,
             dt,
-            steps: (d / dt).ceil(),
+            steps: (case.duration / dt).ceil(),
             theory,
             windows,
             seconds_per_step,
@@ -132,5 +132,257 @@ impl CaseSummary {
             self.log_bytes / 1e6
         );
         s
+    }
+}
+
+/// Memory and disk a case needs, estimated from the case alone (nothing is allocated, so a
+/// case too big for the machine is refused before it is built).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Resources {
+    /// Fluid particles (the lattice under the still-water line, above the bed).
+    pub fluid_particles: f64,
+    /// Wall particles (zero with the penalty boundary).
+    pub wall_particles: f64,
+    /// Cells of the neighbour grid.
+    pub grid_cells: f64,
+    /// Peak resident memory of a run, bytes.
+    pub memory_bytes: f64,
+    /// The log before compression, bytes (an upper bound: zstd shrinks it).
+    pub log_bytes: f64,
+}
+
+impl Resources {
+    /// Solver state per fluid particle, bytes: the `Particles` arrays (six f64 and the u32 id,
+    /// twice for the spare capacity of a grown `Vec`), two `Rate` arrays plus the one
+    /// reordering builds, pressure, p/ρ², scratch, the packed `Neighbour` copy, the integrator's
+    /// four saved arrays, the grid's item and cell indices and the reorder permutation, and the
+    /// snapshot being encoded (36 bytes packed, 48 base64, ~50 JSON).
+    pub fn bytes_per_fluid_particle() -> f64 {
+        let particles = 6 * 8 + 4;
+        let state = 2 * particles
+            + 3 * std::mem::size_of::<Rate>()
+            + 3 * 8
+            + std::mem::size_of::<Neighbour>()
+            + 4 * 8
+            + 3 * 4;
+        state as f64 + 36.0 + 48.0 + 50.0
+    }
+
+    /// Per wall particle: eight f64 and the kind (twice, as above), the flap's body frame, the
+    /// wall grid's indices, the pressure extrapolation and the snapshot.
+    pub fn bytes_per_wall_particle() -> f64 {
+        (2 * (8 * 8 + 1) + 24 + 8 + 8) as f64 + 36.0 + 48.0 + 50.0
+    }
+
+    pub fn estimate(case: &Case) -> Self {
+        let dp = case.resolution.dp;
+        let depth = case.tank.water_depth;
+        // Fluid: per lattice column, the rows between the bed and the still-water line.
+        let nx = (case.water_end() / dp).round().max(0.0);
+        let mut fluid = 0.0;
+        if nx < 1e8 {
+            for i in 0..nx as u64 {
+                let x = (i as f64 + 0.5) * dp;
+                let wet = depth - case.bed_height(x) - 0.5 * dp;
+                fluid += (wet / dp).round().max(0.0);
+            }
+        } else {
+            fluid = nx * (depth / dp).round();
+        }
+        let support = 2.0 * case.physics.smoothing_length(dp);
+        let layers = (support / dp - 1e-9).ceil();
+        let (len, top) = (case.tank.length, case.tank.height);
+        let walls = match case.physics.boundary {
+            Boundary::Penalty { .. } => 0.0,
+            _ => {
+                let band = layers * dp;
+                let beach = case.tank.beach.map_or(0.0, |b| {
+                    let run = len - b.toe;
+                    (run.min(top / b.slope.max(1e-9)) * (1.0 + b.slope * b.slope).sqrt()).max(0.0)
+                });
+                layers * (len + 2.0 * band + (top + band) + beach + top) / dp
+            }
+        };
+        let lean = case
+            .wavemaker
+            .map_or(0.0, |w| w.amplitude / depth.max(1e-300))
+            * top;
+        let cells = ((len + lean + 2.0 * support) / support).ceil()
+            * ((top + 2.0 * support) / support).ceil();
+        let grids = if walls > 0.0 { 2.0 } else { 1.0 };
+        let memory_bytes = FIXED_MEMORY
+            + fluid * Self::bytes_per_fluid_particle()
+            + walls * Self::bytes_per_wall_particle()
+            + grids * cells * 12.0;
+        Resources {
+            fluid_particles: fluid,
+            wall_particles: walls,
+            grid_cells: cells,
+            memory_bytes,
+            log_bytes: Self::log_bytes(case, fluid + walls),
+        }
+    }
+
+    /// The log's size before compression for `particles` points per snapshot.
+    pub fn log_bytes(case: &Case, particles: f64) -> f64 {
+        let o = case.output;
+        let d = case.duration;
+        let surface_points = case.tank.length / o.surface_dx.unwrap_or(case.resolution.dp);
+        let snapshots = 2.0 + d * o.snapshot_rate;
+        let schemas = 64.0 * 1024.0;
+        schemas
+            + d * o.gauge_rate * (40.0 + MESSAGE_OVERHEAD) * case.gauges.len() as f64
+            + d * o.surface_rate * (100.0 + MESSAGE_OVERHEAD + 20.0 * surface_points)
+            + d * o.energy_rate * (600.0 + 3.0 * MESSAGE_OVERHEAD)
+            + snapshots * (400.0 + MESSAGE_OVERHEAD + SNAPSHOT_BYTES_PER_PARTICLE * particles)
+    }
+
+    /// Why the machine cannot take this run (memory or, when `out_dir` is given, disk), or
+    /// `None` when it fits or the machine does not say.
+    pub fn refusal(&self, out_dir: Option<&Path>) -> Option<String> {
+        let mut why = Vec::new();
+        if let Some(avail) = memory_available() {
+            if self.memory_bytes > avail as f64 {
+                why.push(format!(
+                    "needs about {} of memory ({:.0} fluid + {:.0} wall particles at {:.0} and {:.0} bytes each), more than the {} available (MemAvailable)",
+                    human_bytes(self.memory_bytes),
+                    self.fluid_particles,
+                    self.wall_particles,
+                    Self::bytes_per_fluid_particle(),
+                    Self::bytes_per_wall_particle(),
+                    human_bytes(avail as f64)
+                ));
+            }
+        }
+        if let Some(dir) = out_dir {
+            if let Some(free) = disk_free(dir) {
+                if self.log_bytes > free as f64 {
+                    why.push(format!(
+                        "writes a log of up to {} before compression, more than the {} free in {}",
+                        human_bytes(self.log_bytes),
+                        human_bytes(free as f64),
+                        dir.display()
+                    ));
+                }
+            }
+        }
+        (!why.is_empty()).then(|| why.join("; "))
+    }
+
+    /// One line for `check` and `run`.
+    pub fn render(&self) -> String {
+        format!(
+            "estimated memory {} ({:.0} fluid + {:.0} wall particles), log ≤ {} before compression",
+            human_bytes(self.memory_bytes),
+            self.fluid_particles,
+            self.wall_particles,
+            human_bytes(self.log_bytes)
+        )
+    }
+}
+
+/// `1.2 GB`, `350 MB`, `12 kB` (decimal units).
+pub fn human_bytes(b: f64) -> String {
+    if b >= 1e9 {
+        format!("{:.1} GB", b / 1e9)
+    } else if b >= 1e6 {
+        format!("{:.1} MB", b / 1e6)
+    } else {
+        format!("{:.0} kB", b / 1e3)
+    }
+}
+
+/// `MemAvailable` of /proc/meminfo, bytes (Linux); `None` where the system does not say.
+pub fn memory_available() -> Option<u64> {
+    if let Ok(v) = std::env::var("WAVETANK_MEM_AVAILABLE") {
+        return v.trim().parse().ok();
+    }
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    parse_meminfo(&text)
+}
+
+fn parse_meminfo(text: &str) -> Option<u64> {
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kb: u64 = line
+        .trim_start_matches("MemAvailable:")
+        .trim()
+        .trim_end_matches("kB")
+        .trim()
+        .parse()
+        .ok()?;
+    Some(kb * 1024)
+}
+
+/// Bytes free to an unprivileged user on the filesystem holding `dir` (statvfs `f_bavail ×
+/// f_frsize`); `None` where that cannot be asked.
+pub fn disk_free(dir: &Path) -> Option<u64> {
+    if let Ok(v) = std::env::var("WAVETANK_DISK_FREE") {
+        return v.trim().parse().ok();
+    }
+    statvfs_free(dir)
+}
+
+#[cfg(all(target_os = "linux", target_pointer_width = "64"))]
+fn statvfs_free(dir: &Path) -> Option<u64> {
+    use std::ffi::CString;
+    use std::os::unix::ffi::OsStrExt;
+    extern "C" {
+        // The C library std already links. On 64-bit Linux (glibc and musl) `struct statvfs`
+        // starts with f_bsize, f_frsize (unsigned long), then f_blocks, f_bfree, f_bavail
+        // (64-bit counts): all 8-byte words, 112 bytes in all; the buffer below is larger.
+        fn statvfs(path: *const std::ffi::c_char, buf: *mut u64) -> std::ffi::c_int;
+    }
+    let c = CString::new(dir.as_os_str().as_bytes()).ok()?;
+    let mut buf = [0u64; 32];
+    // SAFETY: `c` is a NUL-terminated path; `buf` is 256 bytes, more than the struct needs.
+    let rc = unsafe { statvfs(c.as_ptr(), buf.as_mut_ptr()) };
+    (rc == 0).then(|| buf[4].saturating_mul(buf[1]))
+}
+
+#[cfg(not(all(target_os = "linux", target_pointer_width = "64")))]
+fn statvfs_free(_dir: &Path) -> Option<u64> {
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn meminfo_parses() {
+        let t = "MemTotal:       16303764 kB\nMemFree:  1 kB\nMemAvailable:   12000000 kB\n";
+        assert_eq!(parse_meminfo(t), Some(12_000_000 * 1024));
+        assert_eq!(parse_meminfo("MemTotal: 3 kB\n"), None);
+    }
+
+    #[test]
+    fn disk_free_of_a_real_dir() {
+        let free = statvfs_free(Path::new("/")).expect("statvfs works on Linux");
+        assert!(free > 0);
+        assert!(statvfs_free(Path::new("/no/such/dir")).is_none());
+    }
+
+    #[test]
+    fn estimate_counts_the_lattice() {
+        let json = r#"{"name": "t", "tank": {"length": 1.5, "height": 0.2, "water_depth": 0.1},
+            "wavemaker": {"kind": "flap", "amplitude": 0.01, "period": 0.8, "ramp": 0.5},
+            "resolution": {"dp": 0.01}, "duration": 1.0, "gauges": [{"name": "G", "x": 0.3}]}"#;
+        let case = Case::from_json_with_sets(json, &[]).unwrap();
+        let r = Resources::estimate(&case);
+        let sim = Simulation::new(&case);
+        let walls = sim.wall_particles().map_or(0, |w| w.len()) as f64;
+        assert!((r.fluid_particles - sim.particles.len() as f64).abs() <= 0.02 * r.fluid_particles);
+        assert!(
+            (r.wall_particles - walls).abs() <= 0.1 * walls,
+            "{} vs {walls}",
+            r.wall_particles
+        );
+        assert!(r.memory_bytes > FIXED_MEMORY && r.log_bytes > 0.0);
+        // A dp a thousand times finer needs a million times the particles: refused.
+        let fine = Case::from_json_with_sets(json, &["resolution.dp=0.00001".into()]);
+        if let Ok(fine) = fine {
+            let big = Resources::estimate(&fine);
+            assert!(big.memory_bytes > 1e11, "{}", big.memory_bytes);
+        }
     }
 }

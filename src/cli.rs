@@ -20,7 +20,7 @@ pub enum Command {
     /// Run a case and log every channel to one MCAP file.
     Run(RunArgs),
     /// Validate a case and print the numbers to know before a long run.
-    Check(CaseArgs),
+    Check(CheckArgs),
 }
 
 /// A case file and the overrides `run` and `check` share.
@@ -40,13 +40,23 @@ pub struct CaseArgs {
 }
 
 #[derive(Debug, Args)]
+pub struct CheckArgs {
+    #[command(flatten)]
+    pub case: CaseArgs,
+    /// Build and time the case even if it needs more memory than the machine has available.
+    #[arg(long)]
+    pub force: bool,
+}
+
+#[derive(Debug, Args)]
 pub struct RunArgs {
     #[command(flatten)]
     pub case: CaseArgs,
     /// Output file (default runs/<case name>-<UTC start>.mcap).
     #[arg(long)]
     pub out: Option<PathBuf>,
-    /// Overwrite an existing output file.
+    /// Overwrite an existing output file, and run even if the estimated memory or log size
+    /// exceeds what the machine has.
     #[arg(long)]
     pub force: bool,
     /// Worker threads (default: all cores). The log is identical whatever the count.

@@ -66,6 +66,10 @@ pub struct LogWriter<W: Write + Seek = BufWriter<File>> {
     info: RunInfo,
     last_flush: Instant,
     flush_interval: Duration,
+    /// Simulation time of the last message written, s.
+    last_t: Option<f64>,
+    /// Simulation time of the last message known to be in the file (pushed by a flush), s.
+    flushed_t: Option<f64>,
 }
 
 impl LogWriter {
@@ -81,7 +85,13 @@ impl LogWriter {
             File::options().write(true).create_new(true).open(path)
         }
         .map_err(io)?;
-        Self::new(BufWriter::new(file), path, case, info)
+        Self::new(BufWriter::new(file), path, case, info).inspect_err(|_| {
+            // Nothing usable was written (the header or first flush failed, e.g. a full disk):
+            // leave no half-made regular file behind (never remove a device such as /dev/full).
+            if std::fs::metadata(path).is_ok_and(|m| m.is_file()) {
+                let _ = std::fs::remove_file(path);
+            }
+        })
     }
 }
 
@@ -106,6 +116,8 @@ impl<W: Write + Seek> LogWriter<W> {
             info,
             last_flush: Instant::now(),
             flush_interval: Duration::from_secs_f64(case.output.flush_interval),
+            last_t: None,
+            flushed_t: None,
         };
         for g in &case.gauges {
             let mut meta = BTreeMap::new();
@@ -197,16 +209,31 @@ impl<W: Write + Seek> LogWriter<W> {
                 &data,
             )
             .map_err(|e| self.mcap_err(e))?;
+        self.last_t = Some(t);
         if self.last_flush.elapsed() >= self.flush_interval {
             self.flush()?;
         }
         Ok(())
     }
 
-    /// End the current chunk and push it to the file.
+    /// End the current chunk and push it to the file (the operating system has it: a killed
+    /// process loses nothing written before the last flush).
     pub fn flush(&mut self) -> Result<(), LogError> {
         self.last_flush = Instant::now();
-        self.writer.flush().map_err(|e| self.mcap_err(e))
+        self.writer.flush().map_err(|e| self.mcap_err(e))?;
+        self.flushed_t = self.last_t;
+        Ok(())
+    }
+
+    /// Simulation time up to which every message is in the file (as of the last successful
+    /// flush); `None` before the first message was flushed.
+    pub fn flushed_t(&self) -> Option<f64> {
+        self.flushed_t
+    }
+
+    /// The file being written.
+    pub fn path(&self) -> &Path {
+        &self.path
     }
 
     /// Record how the run ended and write the summary and footer.

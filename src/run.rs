@@ -1,6 +1,7 @@
 //! A run: step the simulation, sample every channel on its own clock, write them to the log,
 //! show progress, and finish the log properly however the run ends.
 
+use std::io::{Seek, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::{Duration, Instant};
@@ -21,6 +22,13 @@ pub enum Outcome {
     /// Stopped by this signal number (SIGINT or SIGTERM).
     Interrupted(i32),
     Failed(Instability),
+    /// Writing the log failed (disk full, I/O error): the run was stopped there. `flushed_t`
+    /// is the simulation time up to which the file holds every message (its last complete
+    /// chunk), `None` if nothing was flushed.
+    LogFailed {
+        message: String,
+        flushed_t: Option<f64>,
+    },
 }
 
 /// What the caller decides about a run.
@@ -99,10 +107,22 @@ impl Clocks {
     }
 }
 
-/// Run a validated case to its end, a signal, or an instability.
+/// Run a validated case to its end, a signal, or an instability, logging to `opts.out`
+/// (created here; an error creating it is returned before anything runs).
 pub fn run(case: &Case, opts: &RunOptions) -> Result<RunReport, LogError> {
+    let log = LogWriter::create(opts.out, opts.force, case, opts.info.clone())?;
+    Ok(run_with_log(case, opts, log))
+}
+
+/// Run with a log already created. Never fails: a write error mid-run stops the run and is
+/// reported as [`Outcome::LogFailed`] (what was flushed before it stays readable).
+pub fn run_with_log<W: Write + Seek>(
+    case: &Case,
+    opts: &RunOptions,
+    mut log: LogWriter<W>,
+) -> RunReport {
     let started = Instant::now();
-    let mut log = LogWriter::create(opts.out, opts.force, case, opts.info.clone())?;
+    let path = log.path().to_path_buf();
     let mut sim = Simulation::new(case);
     let mut out = Sampler::new(&mut sim);
     let o = case.output;
@@ -114,14 +134,23 @@ pub fn run(case: &Case, opts: &RunOptions) -> Result<RunReport, LogError> {
     };
     let bar = ProgressView::new(opts.progress, case.duration);
     let duration = case.duration;
-    out.sample_due(&mut sim, &mut clocks, &mut log, true)?;
-    let outcome = loop {
+    let log_failed = |e: LogError, log: &LogWriter<W>| Outcome::LogFailed {
+        message: e.to_string(),
+        flushed_t: log.flushed_t(),
+    };
+    let mut outcome = match out.sample_due(&mut sim, &mut clocks, &mut log, true) {
+        Ok(()) => None,
+        Err(e) => Some(log_failed(e, &log)),
+    };
+    while outcome.is_none() {
         let signal = opts.stop.load(Ordering::Relaxed);
         if signal != 0 {
-            break Outcome::Interrupted(signal as i32);
+            outcome = Some(Outcome::Interrupted(signal as i32));
+            break;
         }
         if sim.t >= duration - 1e-12 {
-            break Outcome::Finished;
+            outcome = Some(Outcome::Finished);
+            break;
         }
         // Land exactly on the next sample time (or the end), never overshoot it.
         let target = clocks.next_time().min(duration);
@@ -133,41 +162,91 @@ pub fn run(case: &Case, opts: &RunOptions) -> Result<RunReport, LogError> {
             dt = 0.5 * (target - sim.t);
         }
         if let Err(e) = sim.advance(dt) {
-            break Outcome::Failed(e);
+            outcome = Some(Outcome::Failed(e));
+            break;
         }
         if landing {
             sim.t = target;
         }
-        out.sample_due(&mut sim, &mut clocks, &mut log, false)?;
+        if let Err(e) = out.sample_due(&mut sim, &mut clocks, &mut log, false) {
+            outcome = Some(log_failed(e, &log));
+            break;
+        }
         bar.update(&sim, started.elapsed());
-    };
-    bar.finish();
-    let status = match &outcome {
-        Outcome::Finished => RunStatus::Finished,
-        Outcome::Interrupted(_) => RunStatus::Interrupted,
-        Outcome::Failed(_) => RunStatus::Failed,
-    };
-    match &outcome {
-        Outcome::Failed(e) => {
-            out.event(&mut log, sim.t, messages::log_level::ERROR, &e.to_string())?;
-            out.final_samples(&mut sim, &clocks, &mut log)?;
-        }
-        Outcome::Interrupted(sig) => {
-            let msg = format!("stopped by signal {sig} at t = {:.4} s", sim.t);
-            out.event(&mut log, sim.t, messages::log_level::WARNING, &msg)?;
-            out.final_samples(&mut sim, &clocks, &mut log)?;
-        }
-        Outcome::Finished => out.final_samples(&mut sim, &clocks, &mut log)?,
     }
-    let path = log.finish(status, sim.t)?;
-    Ok(RunReport {
+    bar.finish();
+    let outcome = outcome.expect("the loop only ends with an outcome");
+    if matches!(outcome, Outcome::Interrupted(_)) && opts.progress != Progress::Quiet {
+        eprintln!(
+            "stopping at t = {:.4} s: finishing the log (further signals are ignored)",
+            sim.t
+        );
+    }
+    let outcome = match finish_log(&mut sim, &mut out, log, outcome) {
+        Ok(o) => o,
+        Err((e, flushed_t)) => Outcome::LogFailed {
+            message: e.to_string(),
+            flushed_t,
+        },
+    };
+    RunReport {
         outcome,
         path,
         end_t: sim.t,
         steps: sim.step,
         particles: sim.particles.len(),
         wall_seconds: started.elapsed().as_secs_f64(),
-    })
+    }
+}
+
+/// The last samples, the `/events` record of why the run stopped, the final `run` record, and
+/// the summary and footer. After a write error nothing more is attempted (the writer refuses
+/// anyway): the file keeps its complete chunks.
+fn finish_log<W: Write + Seek>(
+    sim: &mut Simulation,
+    out: &mut Sampler,
+    mut log: LogWriter<W>,
+    outcome: Outcome,
+) -> Result<Outcome, (LogError, Option<f64>)> {
+    let status = match &outcome {
+        Outcome::Finished => RunStatus::Finished,
+        Outcome::Interrupted(_) => RunStatus::Interrupted,
+        Outcome::Failed(_) => RunStatus::Failed,
+        Outcome::LogFailed { .. } => return Ok(outcome),
+    };
+    let mut write = || -> Result<(), LogError> {
+        match &outcome {
+            Outcome::Failed(e) => {
+                out.event(&mut log, sim.t, messages::log_level::ERROR, &e.to_string())?;
+            }
+            Outcome::Interrupted(sig) => {
+                let msg = format!(
+                    "stopped by signal {sig} ({}) at t = {:.4} s, step {}",
+                    signal_name(*sig),
+                    sim.t,
+                    sim.step
+                );
+                out.event(&mut log, sim.t, messages::log_level::WARNING, &msg)?;
+            }
+            _ => {}
+        }
+        out.final_samples(sim, &mut log)
+    };
+    if let Err(e) = write() {
+        return Err((e, log.flushed_t()));
+    }
+    let flushed = log.flushed_t();
+    log.finish(status, sim.t).map_err(|e| (e, flushed))?;
+    Ok(outcome)
+}
+
+/// The usual name of the signals a run stops on.
+pub fn signal_name(sig: i32) -> &'static str {
+    match sig {
+        2 => "SIGINT",
+        15 => "SIGTERM",
+        _ => "signal",
+    }
 }
 
 /// Turns the simulation state into messages.
@@ -220,11 +299,11 @@ impl Sampler {
         }
     }
 
-    fn sample_due(
+    fn sample_due<W: Write + Seek>(
         &mut self,
         sim: &mut Simulation,
         clocks: &mut Clocks,
-        log: &mut LogWriter,
+        log: &mut LogWriter<W>,
         first: bool,
     ) -> Result<(), LogError> {
         let t = sim.t;
@@ -248,11 +327,10 @@ impl Sampler {
     }
 
     /// The last values of every channel at the moment the run stops, unless just written.
-    fn final_samples(
+    fn final_samples<W: Write + Seek>(
         &mut self,
         sim: &mut Simulation,
-        _clocks: &Clocks,
-        log: &mut LogWriter,
+        log: &mut LogWriter<W>,
     ) -> Result<(), LogError> {
         let t = sim.t;
         if self.last_gauges != t {
@@ -284,7 +362,11 @@ impl Sampler {
         }
     }
 
-    fn gauges(&mut self, sim: &mut Simulation, log: &mut LogWriter) -> Result<(), LogError> {
+    fn gauges<W: Write + Seek>(
+        &mut self,
+        sim: &mut Simulation,
+        log: &mut LogWriter<W>,
+    ) -> Result<(), LogError> {
         let t = sim.t;
         let points: Vec<(f64, f64)> = self.gauges.iter().map(|g| (g.1, g.2)).collect();
         let eta = Self::probe(sim).elevations(&points);
@@ -295,7 +377,11 @@ impl Sampler {
         Ok(())
     }
 
-    fn surface(&mut self, sim: &mut Simulation, log: &mut LogWriter) -> Result<(), LogError> {
+    fn surface<W: Write + Seek>(
+        &mut self,
+        sim: &mut Simulation,
+        log: &mut LogWriter<W>,
+    ) -> Result<(), LogError> {
         let t = sim.t;
         let eta = Self::probe(sim).elevations(&self.surface_x);
         let msg = messages::Surface {
@@ -310,7 +396,11 @@ impl Sampler {
     }
 
     /// `/energy`, `/flap` and `/solver`, on the energy clock.
-    fn energy(&mut self, sim: &mut Simulation, log: &mut LogWriter) -> Result<(), LogError> {
+    fn energy<W: Write + Seek>(
+        &mut self,
+        sim: &mut Simulation,
+        log: &mut LogWriter<W>,
+    ) -> Result<(), LogError> {
         let t = sim.t;
         let flap = sim.flap_state(t);
         let e = energy::measure(
@@ -356,7 +446,11 @@ impl Sampler {
 
     /// `/particles`: every fluid particle in id order, then the wall particles (ids after
     /// the fluid's), packed as [`particle_layout`].
-    fn snapshot(&mut self, sim: &mut Simulation, log: &mut LogWriter) -> Result<(), LogError> {
+    fn snapshot<W: Write + Seek>(
+        &mut self,
+        sim: &mut Simulation,
+        log: &mut LogWriter<W>,
+    ) -> Result<(), LogError> {
         let t = sim.t;
         let p = &sim.particles;
         let stride = particle_layout::STRIDE as usize;
@@ -403,7 +497,13 @@ impl Sampler {
         Ok(())
     }
 
-    fn event(&self, log: &mut LogWriter, t: f64, level: u8, message: &str) -> Result<(), LogError> {
+    fn event<W: Write + Seek>(
+        &self,
+        log: &mut LogWriter<W>,
+        t: f64,
+        level: u8,
+        message: &str,
+    ) -> Result<(), LogError> {
         let msg = messages::Log {
             timestamp: Time::from_seconds(t),
             level,
@@ -412,7 +512,9 @@ impl Sampler {
             file: file!().into(),
             line: line!(),
         };
-        log.write(messages::TOPIC_EVENTS, t, &msg)
+        log.write(messages::TOPIC_EVENTS, t, &msg)?;
+        // An event says why the run stops or what went wrong: put it in the file now.
+        log.flush()
     }
 }
 
