@@ -106,6 +106,11 @@ impl<W: Write + Seek> LogWriter<W> {
             .profile("")
             .library(format!("wavetank {}", env!("CARGO_PKG_VERSION")))
             .chunk_size(Some(1 << 20))
+            // Build each chunk in memory and write it whole: a chunk streamed into the file
+            // would leave a placeholder header there until it is closed, and a killed run
+            // would end in a chunk no reader can skip. Written whole, the file always ends at
+            // a record boundary between flushes.
+            .disable_seeking(true)
             .create(w)
             .map_err(mc)?;
         let mut log = LogWriter {
