@@ -296,6 +296,7 @@ impl Case {
             }
         })?;
         for set in sets {
+            fill_preset_block(&mut value, set);
             apply_set(&mut value, set)?;
         }
         Self::from_value(value)
@@ -912,6 +913,51 @@ fn set_path(path: &str) -> Result<Vec<String>, String> {
     Ok(keys)
 }
 
+/// Before `--set physics.viscosity.alpha=…` (a key inside one of the tagged physics blocks)
+/// on a case whose file does not write that block, copy the block from the scheme's preset,
+/// so the override changes one setting instead of replacing the block by a partial one.
+fn fill_preset_block(case: &mut Value, set: &str) {
+    let Some((path, _)) = set.split_once('=') else {
+        return;
+    };
+    let keys: Vec<&str> = path.trim().split('.').collect();
+    let ["physics", block, _, ..] = keys.as_slice() else {
+        return;
+    };
+    if !["viscosity", "density_diffusion", "boundary"].contains(block) {
+        return;
+    }
+    let Some(root) = case.as_object_mut() else {
+        return;
+    };
+    let scheme = root
+        .get("scheme")
+        .and_then(Value::as_str)
+        .unwrap_or("modern");
+    let depth = root
+        .get("tank")
+        .and_then(|t| t.get("water_depth"))
+        .and_then(Value::as_f64)
+        .unwrap_or(0.0);
+    let preset = match scheme {
+        "paper" => Physics::paper(),
+        _ => Physics::modern(depth),
+    };
+    let Ok(Value::Object(preset)) = serde_json::to_value(preset) else {
+        return;
+    };
+    let physics = root
+        .entry("physics")
+        .or_insert_with(|| Value::Object(Default::default()));
+    if let Some(obj) = physics.as_object_mut() {
+        if !obj.contains_key(*block) {
+            if let Some(v) = preset.get(*block) {
+                obj.insert((*block).to_string(), v.clone());
+            }
+        }
+    }
+}
+
 /// Apply one `key.path=value` override to a case's JSON. The value is JSON where it parses as
 /// JSON (numbers, true/false, null, objects, quoted strings) and a bare string otherwise.
 /// A list element is addressed as `gauges[1].x` or `gauges.1.x`; a missing object on the path
@@ -1188,6 +1234,23 @@ mod tests {
         );
         assert_eq!(case.scheme, SchemeName::Paper);
         assert_eq!(case.description, "a b");
+    }
+
+    #[test]
+    fn set_inside_a_preset_block_keeps_the_rest_of_it() {
+        let case = Case::from_json_with_sets(
+            &quickstart().to_string(),
+            &["physics.viscosity.alpha=0.05".into()],
+        )
+        .unwrap();
+        assert_eq!(
+            case.physics.viscosity,
+            Viscosity::Artificial {
+                alpha: 0.05,
+                beta: 0.0,
+                tau: 0.001
+            }
+        );
     }
 
     #[test]
