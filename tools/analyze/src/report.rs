@@ -697,15 +697,34 @@ fn reflection_analysis(
         ));
         return out;
     }
-    let mut t0 = f64::NEG_INFINITY;
-    let mut t1 = f64::INFINITY;
-    let mut data_end = f64::INFINITY;
-    for (x, s) in &cand {
-        let (a, b) = th.reflection_window(*x, xr);
-        t0 = t0.max(a);
-        t1 = t1.min(b);
-        data_end = data_end.min(s.t[s.t.len() - 1]);
-    }
+    // The common window of a set of gauges: incident and reflected waves at all of them.
+    let window = |set: &[(f64, &GaugeSeries)]| {
+        let mut t0 = f64::NEG_INFINITY;
+        let mut t1 = f64::INFINITY;
+        let mut data_end = f64::INFINITY;
+        for (x, s) in set {
+            let (a, b) = th.reflection_window(*x, xr);
+            t0 = t0.max(a);
+            t1 = t1.min(b);
+            data_end = data_end.min(s.t[s.t.len() - 1]);
+        }
+        (t0, t1, data_end)
+    };
+    // Gauges near the flap see the reflected wave latest and the re-reflected one soonest, so
+    // with many gauges their common window can vanish: keep the most gauges, farthest first,
+    // whose common window holds two periods (all of them when that works).
+    let mut cand = cand;
+    cand.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let n = (2..=cand.len())
+        .rev()
+        .find(|&n| {
+            let (t0, t1, end) = window(&cand[..n]);
+            t1.min(end) - t0 >= 2.0 * th.period
+        })
+        .unwrap_or(cand.len());
+    cand.truncate(n);
+    cand.reverse();
+    let (t0, t1, data_end) = window(&cand);
     let t1c = t1.min(data_end);
     out.window = Some([t0, t1c]);
     if t1c - t0 < 2.0 * th.period {
