@@ -336,7 +336,8 @@ fn statvfs_free(dir: &Path) -> Option<u64> {
     let mut buf = [0u64; 32];
     // SAFETY: `c` is a NUL-terminated path; `buf` is 256 bytes, more than the struct needs.
     let rc = unsafe { statvfs(c.as_ptr(), buf.as_mut_ptr()) };
-    (rc == 0).then(|| buf[4].saturating_mul(buf[1]))
+    // A pseudo filesystem (/proc, /sys) has no blocks at all: it says nothing about space.
+    (rc == 0 && buf[2] > 0).then(|| buf[4].saturating_mul(buf[1]))
 }
 
 #[cfg(not(all(target_os = "linux", target_pointer_width = "64")))]

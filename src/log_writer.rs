@@ -57,6 +57,23 @@ pub enum LogError {
     },
 }
 
+impl LogError {
+    /// An MCAP error, with an I/O failure reported as the operating system's error (e.g. "No
+    /// space left on device"), which the MCAP error's own message hides.
+    pub fn from_mcap(path: &Path, source: mcap::McapError) -> Self {
+        match source {
+            mcap::McapError::Io(source) => LogError::Io {
+                path: path.to_path_buf(),
+                source,
+            },
+            source => LogError::Mcap {
+                path: path.to_path_buf(),
+                source,
+            },
+        }
+    }
+}
+
 /// A run's MCAP log being written.
 pub struct LogWriter<W: Write + Seek = BufWriter<File>> {
     writer: Writer<W>,
@@ -97,10 +114,7 @@ impl LogWriter {
 
 impl<W: Write + Seek> LogWriter<W> {
     pub fn new(w: W, path: &Path, case: &Case, info: RunInfo) -> Result<Self, LogError> {
-        let mc = |source| LogError::Mcap {
-            path: path.to_path_buf(),
-            source,
-        };
+        let mc = |source| LogError::from_mcap(path, source);
         let writer = WriteOptions::new()
             .compression(Some(Compression::Zstd))
             .profile("")
@@ -144,10 +158,7 @@ impl<W: Write + Seek> LogWriter<W> {
     }
 
     fn mcap_err(&self, source: mcap::McapError) -> LogError {
-        LogError::Mcap {
-            path: self.path.clone(),
-            source,
-        }
+        LogError::from_mcap(&self.path, source)
     }
 
     fn channel<T: Schema>(
