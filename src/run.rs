@@ -576,3 +576,135 @@ impl ProgressView {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::cell::RefCell;
+    use std::io;
+    use std::rc::Rc;
+
+    /// A disk that fills up: accepts `limit` bytes, then fails every write with ENOSPC.
+    struct FullDisk {
+        bytes: Rc<RefCell<Vec<u8>>>,
+        limit: usize,
+    }
+
+    impl Write for FullDisk {
+        fn write(&mut self, b: &[u8]) -> io::Result<usize> {
+            let mut bytes = self.bytes.borrow_mut();
+            let room = self.limit.saturating_sub(bytes.len());
+            if room == 0 {
+                return Err(io::Error::from_raw_os_error(28));
+            }
+            let n = room.min(b.len());
+            bytes.extend_from_slice(&b[..n]);
+            Ok(n)
+        }
+        fn flush(&mut self) -> io::Result<()> {
+            Ok(())
+        }
+    }
+
+    impl Seek for FullDisk {
+        fn seek(&mut self, pos: io::SeekFrom) -> io::Result<u64> {
+            let len = self.bytes.borrow().len() as u64;
+            match pos {
+                io::SeekFrom::Current(0) | io::SeekFrom::End(0) => Ok(len),
+                io::SeekFrom::Start(p) if p == len => Ok(len),
+                _ => Err(io::Error::other("the log writer never seeks back")),
+            }
+        }
+    }
+
+    fn tiny(sets: &[&str]) -> Case {
+        let json = r#"{"name": "t", "tank": {"length": 1.5, "height": 0.2, "water_depth": 0.1},
+            "wavemaker": {"kind": "flap", "amplitude": 0.01, "period": 0.8, "ramp": 0.5},
+            "resolution": {"dp": 0.01}, "duration": 0.5, "gauges": [{"name": "G", "x": 0.3}],
+            "output": {"gauge_rate": 50.0, "surface_rate": 10.0, "snapshot_rate": 2.0,
+                       "energy_rate": 50.0, "flush_interval": 0.000001}}"#;
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        Case::from_json_with_sets(json, &sets).unwrap()
+    }
+
+    fn info() -> RunInfo {
+        RunInfo {
+            started_utc: "2000-01-01T00:00:00Z".into(),
+            threads: 1,
+            command: "test".into(),
+        }
+    }
+
+    /// The disk fills mid-run: the run stops with the OS error, no panic, and every message up
+    /// to the reported flushed time is in the bytes written.
+    #[test]
+    fn a_full_disk_stops_the_run_and_keeps_what_was_flushed() {
+        let case = tiny(&[]);
+        let bytes = Rc::new(RefCell::new(Vec::new()));
+        let disk = FullDisk {
+            bytes: Rc::clone(&bytes),
+            limit: 16_000,
+        };
+        let path = Path::new("full-disk.mcap");
+        let log = LogWriter::new(disk, path, &case, info()).unwrap();
+        let stop = AtomicUsize::new(0);
+        let opts = RunOptions {
+            out: path,
+            force: false,
+            info: info(),
+            stop: &stop,
+            progress: Progress::Quiet,
+        };
+        let r = run_with_log(&case, &opts, log);
+        let Outcome::LogFailed { message, flushed_t } = &r.outcome else {
+            panic!("expected a log failure, got {:?}", r.outcome);
+        };
+        assert!(message.contains("No space left on device"), "{message}");
+        let flushed = flushed_t.expect("some data were flushed");
+        assert!(
+            flushed > 0.0 && flushed <= r.end_t && r.end_t < case.duration,
+            "flushed {flushed}, stopped {}",
+            r.end_t
+        );
+        let bytes = bytes.borrow();
+        assert_eq!(bytes.len(), 16_000);
+        let mut last = None;
+        for m in mcap::MessageStream::new(&bytes).unwrap() {
+            match m {
+                Ok(m) => last = Some(m.log_time),
+                Err(_) => break,
+            }
+        }
+        assert_eq!(last, Some(messages::seconds_to_nanos(flushed)));
+    }
+
+    /// The same run with room to spare finishes, and a stop flag set before the first step
+    /// ends it as interrupted at t = 0 with every channel written once.
+    #[test]
+    fn a_stop_before_the_first_step_still_finishes_the_log() {
+        let case = tiny(&[]);
+        let bytes = Rc::new(RefCell::new(Vec::new()));
+        let disk = FullDisk {
+            bytes: Rc::clone(&bytes),
+            limit: usize::MAX,
+        };
+        let path = Path::new("stop.mcap");
+        let log = LogWriter::new(disk, path, &case, info()).unwrap();
+        let stop = AtomicUsize::new(15);
+        let opts = RunOptions {
+            out: path,
+            force: false,
+            info: info(),
+            stop: &stop,
+            progress: Progress::Quiet,
+        };
+        let r = run_with_log(&case, &opts, log);
+        assert_eq!(r.outcome, Outcome::Interrupted(15));
+        assert_eq!((r.end_t, r.steps), (0.0, 0));
+        let bytes = bytes.borrow();
+        let summary = mcap::read::Summary::read(&bytes)
+            .unwrap()
+            .expect("finished");
+        assert!(summary.stats.unwrap().message_count > 0);
+    }
+}
