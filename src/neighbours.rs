@@ -123,19 +123,11 @@ impl CellGrid {
     /// Call `f(j)` for every particle j in the cells within a support of (x, y), in a fixed order.
     #[inline]
     pub fn for_each_near(&self, x: f64, y: f64, mut f: impl FnMut(usize)) {
-        let (cx, cy) = self.coords(x, y);
-        let y0 = cy.saturating_sub(REACH);
-        let y1 = (cy + REACH).min(self.ny - 1);
-        let x0 = cx.saturating_sub(REACH);
-        let x1 = (cx + REACH).min(self.nx - 1);
-        for gy in y0..=y1 {
-            // The cells x0..=x1 of one row are contiguous in `items`.
-            let a = self.start[gy * self.nx + x0] as usize;
-            let b = self.start[gy * self.nx + x1 + 1] as usize;
+        self.for_each_range_near(x, y, |a, b| {
             for &j in &self.items[a..b] {
                 f(j as usize);
             }
-        }
+        });
     }
 }
 

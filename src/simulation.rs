@@ -46,6 +46,17 @@ impl Kernel for KernelChoice {
     }
 }
 
+/// Run `$body` with `$k` bound to the concrete kernel of a [`KernelChoice`], so the code in
+/// it is monomorphised per kernel.
+macro_rules! with_kernel {
+    ($choice:expr, |$k:ident| $body:expr) => {
+        match $choice {
+            KernelChoice::CubicSpline($k) => $body,
+            KernelChoice::WendlandC2($k) => $body,
+        }
+    };
+}
+
 /// Why a run cannot go on.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Instability {
@@ -310,10 +321,7 @@ impl Simulation {
             wgrid.bin(&w.x, &w.y);
             let g = self.case.physics.gravity;
             let (grid, p, pr) = (&self.grid, &self.particles, &self.pressure);
-            match &self.kernel {
-                KernelChoice::CubicSpline(k) => w.extrapolate(k, grid, p, pr, g, &eos),
-                KernelChoice::WendlandC2(k) => w.extrapolate(k, grid, p, pr, g, &eos),
-            }
+            with_kernel!(self.kernel, |k| w.extrapolate(&k, grid, p, pr, g, &eos));
         }
         let wall = match (&self.penalty, &self.wall_particles) {
             (Some(pen), _) => WallTerm::Penalty(*pen, &walls),
@@ -342,28 +350,16 @@ impl Simulation {
             &self.diffused,
             &self.packed,
         );
-        match self.kernel {
-            KernelChoice::CubicSpline(kernel) => {
-                let terms = Terms {
-                    kernel,
-                    viscosity,
-                    diffusion,
-                    wall,
-                    gravity,
-                };
-                fluid_rates(&terms, grid, packed, p, por2, psi, out);
-            }
-            KernelChoice::WendlandC2(kernel) => {
-                let terms = Terms {
-                    kernel,
-                    viscosity,
-                    diffusion,
-                    wall,
-                    gravity,
-                };
-                fluid_rates(&terms, grid, packed, p, por2, psi, out);
-            }
-        }
+        with_kernel!(self.kernel, |kernel| {
+            let terms = Terms {
+                kernel,
+                viscosity,
+                diffusion,
+                wall,
+                gravity,
+            };
+            fluid_rates(&terms, grid, packed, p, por2, psi, out)
+        });
         // Summed in index order: deterministic.
         let moment: f64 = out.iter().map(|r| r.flap_moment).sum();
         -moment * flap.angular_velocity

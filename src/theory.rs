@@ -5,6 +5,24 @@ use std::f64::consts::PI;
 
 use crate::case::Case;
 
+/// Martin & Moyce (1952), Phil. Trans. R. Soc. A 244, 312–324: the measured surge front of a
+/// dam break with a column a wide and 2a high, as (T, Z) with T = t √(2g/a) and Z = x/a.
+pub const MARTIN_MOYCE: [(f64, f64); 8] = [
+    (0.84, 1.22),
+    (1.43, 1.67),
+    (1.83, 2.11),
+    (2.20, 2.56),
+    (2.51, 3.00),
+    (2.65, 3.22),
+    (2.83, 3.44),
+    (2.98, 3.67),
+];
+
+/// Ritter's (1892) shallow-water dam-break front, Z = 1 + 2T in Martin & Moyce's variables.
+pub fn ritter_front(t: f64) -> f64 {
+    1.0 + 2.0 * t
+}
+
 /// Wavenumber k solving the full linear dispersion relation σ² = g k tanh(k h) (Newton).
 pub fn wavenumber(sigma: f64, depth: f64, gravity: f64) -> f64 {
     // Start from the Eckart (1952) approximation, then Newton on f(k) = g k tanh(kh) − σ².

@@ -5,17 +5,7 @@
 use wavetank::case::Case;
 use wavetank::simulation::Simulation;
 
-/// Martin & Moyce's measured front, (T, Z), for the 2a-high column.
-const MARTIN_MOYCE: [(f64, f64); 8] = [
-    (0.84, 1.22),
-    (1.43, 1.67),
-    (1.83, 2.11),
-    (2.20, 2.56),
-    (2.51, 3.00),
-    (2.65, 3.22),
-    (2.83, 3.44),
-    (2.98, 3.67),
-];
+use wavetank::theory::{ritter_front, MARTIN_MOYCE};
 
 /// Run the dam-break case and return (T, Z_measured, Z_sim) at every reference time.
 fn front(scheme: &str) -> Vec<(f64, f64, f64)> {
@@ -82,7 +72,7 @@ fn default_preset_front_within_10_pct_of_martin_and_moyce() {
 /// Z = 1 + 2T, which neglects the vertical acceleration of the collapsing column.
 fn between_experiment_and_ritter(scheme: &str, rows: &[(f64, f64, f64)]) {
     for &(t, z, zs) in rows {
-        let ritter = 1.0 + 2.0 * t;
+        let ritter = ritter_front(t);
         assert!(
             zs >= z && zs <= ritter,
             "{scheme}: T = {t}: Z = {zs:.3} outside [Martin & Moyce {z}, Ritter {ritter:.2}]"

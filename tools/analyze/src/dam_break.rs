@@ -14,26 +14,13 @@ use wavetank::messages::{self, particle_layout};
 use crate::case_info::CaseInfo;
 use crate::log_reader::Log;
 
-/// Martin & Moyce's measured front (T, Z) for the column 2a high.
-pub const MARTIN_MOYCE: [(f64, f64); 8] = [
-    (0.84, 1.22),
-    (1.43, 1.67),
-    (1.83, 2.11),
-    (2.20, 2.56),
-    (2.51, 3.00),
-    (2.65, 3.22),
-    (2.83, 3.44),
-    (2.98, 3.67),
-];
+pub use wavetank::theory::MARTIN_MOYCE;
 
 /// Interpolation needs at least this many snapshots per unit of T around a reference time:
 /// the bracketing snapshots may be at most 1/MIN_SNAPSHOTS_PER_T apart in T.
 pub const MIN_SNAPSHOTS_PER_T: f64 = 2.0;
 
-/// Ritter's (1892) shallow-water dam-break front, Z = 1 + 2T (front speed 2√(g h0), h0 = 2a).
-pub fn ritter(t: f64) -> f64 {
-    1.0 + 2.0 * t
-}
+pub use wavetank::theory::ritter_front as ritter;
 
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct FrontSample {

@@ -11,16 +11,7 @@ use common::*;
 use serde_json::{json, Value};
 use wavetank::messages::{self, particle_layout};
 
-const MM: [(f64, f64); 8] = [
-    (0.84, 1.22),
-    (1.43, 1.67),
-    (1.83, 2.11),
-    (2.20, 2.56),
-    (2.51, 3.00),
-    (2.65, 3.22),
-    (2.83, 3.44),
-    (2.98, 3.67),
-];
+use wavetank::theory::MARTIN_MOYCE as MM;
 const G: f64 = 9.81;
 
 /// The known front of the synthetic log: smooth and curved, so interpolation is exercised.
