@@ -150,14 +150,23 @@ def main():
     ap.add_argument("--reuse", action="store_true")
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "validation.md"))
     ap.add_argument("--report-only", action="store_true", help="rewrite the markdown from runs/validation/results.json")
+    ap.add_argument("--ci", action="store_true",
+                    help="the reduced suite of CI: modern preset, coarse, kh 0.5 and 1.0, rest, dam break, "
+                         "checked against cases/validation/ci_bounds.json; exit 1 on any breach")
     args = ap.parse_args()
-    store = os.path.join(ROOT, "runs", "validation", "results.json")
-    previous = json.load(open(store)) if os.path.exists(store) else []
+    if args.ci:
+        args.cases = ["flap_kh0_5", "flap_kh1_0", "rest", "dam_break"]
+        args.schemes = ["modern"]
+        args.resolutions = ["coarse"]
+        args.reuse = False
+    # One JSON file per run beside its log, so several invocations can run side by side.
+    store = os.path.join(ROOT, "runs", "validation", "ci" if args.ci else "")
+    os.makedirs(store, exist_ok=True)
+    previous = load_entries(store)
     if args.report_only:
         write_markdown(previous, args.out)
         return
     subprocess.check_call(["cargo", "build", "--release", "--quiet", "--workspace", "--bins"], cwd=ROOT)
-    os.makedirs(os.path.join(ROOT, "runs", "validation"), exist_ok=True)
     vdir = os.path.join(ROOT, "cases", "validation")
     names = sorted(f[:-5] for f in os.listdir(vdir) if f.endswith(".json"))
     if args.cases:
@@ -170,7 +179,7 @@ def main():
         for scheme in args.schemes:
             for res in args.resolutions:
                 dp = base["resolution"]["dp"] * (2 if res == "coarse" else 1)
-                log = os.path.join(ROOT, "runs", "validation", f"{name}-{scheme}-{res}.mcap")
+                log = os.path.join(store, f"{name}-{scheme}-{res}.mcap")
                 print(f"== {name} {scheme} {res} (dp = {dp:g} m)", flush=True)
                 info = run(path, scheme, dp, log, args.reuse)
                 if info is None:  # reused log: keep its recorded run time
@@ -187,8 +196,54 @@ def main():
                     entry["dam"] = analyse_dam(log)
                 results = [r for r in results if key(r) != key(entry)] + [entry]
                 results.sort(key=key)
-                json.dump(results, open(store, "w"), indent=1)
+                json.dump(entry, open(os.path.join(store, f"{name}-{scheme}-{res}.json"), "w"), indent=1)
+    if args.ci:
+        sys.exit(check_bounds(results))
     write_markdown(results, args.out)
+
+
+def load_entries(store):
+    """Every recorded run in `store` (one JSON per run; an older results.json list fills gaps)."""
+    entries = {}
+    legacy = os.path.join(store, "results.json")
+    if os.path.exists(legacy):
+        for r in json.load(open(legacy)):
+            entries[(r["case"], r["scheme"], r["res"])] = r
+    for f in sorted(os.listdir(store)):
+        if f.endswith(".json") and f != "results.json":
+            r = json.load(open(os.path.join(store, f)))
+            entries[(r["case"], r["scheme"], r["res"])] = r
+    return sorted(entries.values(), key=lambda r: (r["case"], r["scheme"], r["res"]))
+
+
+def measured(r):
+    """The numbers CI bounds, by name, for one result."""
+    if "report" in r:
+        f = flap_summary(r)
+        return {"h_first_abs": None if f["h_first"] is None else abs(f["h_first"]),
+                "t_worst_abs": None if f["t_worst"] is None else abs(f["t_worst"]),
+                "wl_abs": None if f["wl"] is None else abs(f["wl"]),
+                "decay": f["decay"]}
+    if "rest" in r:
+        return {"bed_abs": abs(r["rest"]["bed_error_pct"]), "vmax": r["rest"]["vmax_over_sqrt_gh"]}
+    if "dam" in r:
+        return {"worst_T25": r["dam"]["worst_T25"]}
+    return {}
+
+
+def check_bounds(results):
+    """Every bounded number must stay at or below its bound (set once from the suite's coarse
+    run, recorded in docs/validation.md); returns the exit code."""
+    bounds = json.load(open(os.path.join(ROOT, "cases", "validation", "ci_bounds.json")))
+    bad = 0
+    for r in results:
+        got = measured(r)
+        for name, bound in bounds.get(r["case"], {}).items():
+            v = got.get(name)
+            ok = v is not None and v <= bound
+            bad += not ok
+            print(f"{'ok  ' if ok else 'FAIL'} {r['case']} {name}: {fmt(v, '{:.4f}')} (bound {bound})")
+    return 1 if bad else 0
 
 
 def flap_summary(r):
