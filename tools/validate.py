@@ -88,7 +88,7 @@ def run(case_path, scheme, dp, out, reuse):
     return {"wall_s": wall, "exit": p.returncode, "stderr": p.stderr.strip().splitlines()[-1:] }
 
 
-def analyse_flap(log, case):
+def analyse_flap(log, case, plots=None):
     th = theory(case)
     far = max(g["x"] for g in case["gauges"])
     # The gauge windows of DESIGN.md §5 end when waves reflected at the absorber's start could
@@ -96,7 +96,16 @@ def analyse_flap(log, case):
     # from the far gauge's settled front to the end of the run is used for every gauge.
     t0 = th["ramp"] + far / th["cg"] + 2 * th["T"]
     t1 = case["duration"]
-    p = subprocess.run([ANALYZE, "report", log, "--json", "--window", f"{t0}:{t1}"], capture_output=True, text=True)
+    cmd = [ANALYZE, "report", log, "--json", "--window", f"{t0}:{t1}"]
+    if plots:
+        cmd += ["--plots", plots]
+    p = subprocess.run(cmd, capture_output=True, text=True)
+    if plots and os.path.isdir(plots):
+        # Keep the first and last gauge's series; the tables hold the rest.
+        keep = {f"gauge_{case['gauges'][0]['name']}.svg", f"gauge_{case['gauges'][-1]['name']}.svg"}
+        for f in os.listdir(plots):
+            if f.startswith("gauge_") and f not in keep:
+                os.remove(os.path.join(plots, f))
     rep = json.loads(p.stdout) if p.stdout.strip().startswith("{") else {"error": p.stderr}
     rep["_window"] = [t0, t1]
     rep["_theory"] = th
@@ -189,7 +198,10 @@ def main():
                 if not os.path.exists(log):
                     entry["error"] = "no log"
                 elif name.startswith("flap"):
-                    entry["report"] = analyse_flap(log, read_log(log, [])[0])
+                    plots = os.path.join(ROOT, "docs", "figures", f"{name}-{res}") if scheme == "modern" else None
+                    entry["report"] = analyse_flap(log, read_log(log, [])[0], plots)
+                    if plots:
+                        entry["plots"] = os.path.relpath(plots, os.path.join(ROOT, "docs"))
                 elif name == "rest":
                     entry["rest"] = analyse_rest(log)
                 elif name == "dam_break":
@@ -329,7 +341,10 @@ def write_markdown(results, out):
         L.append("")
         for r in flap:
             rep = r["report"]
-            L += [f"### {r['case']}, {r['scheme']}, dp = {r['dp']:g} m", "",
+            L += [f"### {r['case']}, {r['scheme']}, dp = {r['dp']:g} m", ""]
+            if r.get("plots"):
+                L += ["Figures: " + ", ".join(f"[{f[:-4]}]({r['plots']}/{f})" for f in sorted(os.listdir(os.path.join(ROOT, "docs", r["plots"])))), ""]
+            L += [
                   "| gauge | x (m) | H (m) | H theory (m) | H err % | T (s) | T err % |", "|---|---|---|---|---|---|---|"]
             for g in rep.get("gauges", []):
                 L.append(f"| {g['name']} | {g['x']:g} | {fmt(g.get('height'), '{:.5f}')} | {fmt(g.get('height_theory'), '{:.5f}')} | {fmt(g.get('height_error_pct'))} | {fmt(g.get('period'), '{:.4f}')} | {fmt(g.get('period_error_pct'))} |")
