@@ -1,13 +1,5 @@
-//! Particle state as a structure of arrays, kept sorted by neighbour-search cell.
-
-use crate::messages::particle_layout;
-
-/// What a particle is; the value is the `kind` field of the `/particles` cloud.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-#[repr(u8)]
-pub enum Kind {
-    Fluid = particle_layout::KIND_FLUID,
-}
+//! Fluid particle state as a structure of arrays, reordered by neighbour-search cell every
+//! few steps (wall particles live in [`crate::boundary`]).
 
 /// Positions, velocities, densities and masses, one array per quantity.
 #[derive(Debug, Clone, Default)]
