@@ -13,7 +13,7 @@ pub fn run(path: &Path) -> anyhow::Result<Outcome> {
     Ok(Outcome::Ok)
 }
 
-fn describe(log: &log_reader::Log) -> String {
+pub fn describe(log: &log_reader::Log) -> String {
     use std::fmt::Write;
     let mut s = String::new();
     let _ = writeln!(s, "file      {} ({} bytes)", log.path, log.file_len);

@@ -378,13 +378,27 @@ fn read_indexed(buf: &[u8]) -> std::result::Result<Option<Raw>, String> {
 /// kept, so a chunk cut by the end of the file contributes nothing. A file that ends early
 /// (`finished` false, or an EOF inside a record) comes back with `truncated` set.
 fn read_linear(buf: &[u8], finished: bool) -> std::result::Result<Raw, McapError> {
+    let limit = (buf.len().saturating_mul(64)).clamp(64 << 20, 4 << 30);
+    // A file without its end is fed to the reader only up to the first top-level record that
+    // runs past the end of the file: a chunk cut by a kill, or one the old seeking writer left
+    // with its placeholder header (length !0), which the reader would otherwise misread as a
+    // chunk ending in the middle of a record. Records that are whole are still checked (CRC,
+    // decompression), so damage inside them stays corruption.
+    let (buf, mut cut) = if finished {
+        (buf, None)
+    } else {
+        match first_incomplete_record(buf, limit as u64)? {
+            Some((at, why)) => (&buf[..at], Some(why)),
+            None => (buf, None),
+        }
+    };
     let mut reader = LinearReader::new_with_options(
         LinearReaderOptions::default()
             .with_skip_end_magic(!finished)
             .with_prevalidate_chunk_crcs(true)
             .with_validate_data_section_crc(true)
             .with_validate_summary_section_crc(true)
-            .with_record_length_limit((buf.len().saturating_mul(64)).clamp(64 << 20, 4 << 30)),
+            .with_record_length_limit(limit),
     );
     let mut raw = Raw::default();
     let mut fed = 0usize;
@@ -395,13 +409,12 @@ fn read_linear(buf: &[u8], finished: bool) -> std::result::Result<Raw, McapError
         0
     };
     let mut saw_data_end = false;
-    let mut cut: Option<String> = None;
     loop {
         let event = match reader.next_event() {
             None => break,
             Some(Ok(ev)) => ev,
             Some(Err(McapError::UnexpectedEof)) => {
-                cut = Some("the file ends inside a record".into());
+                cut.get_or_insert_with(|| "the file ends inside a record".into());
                 break;
             }
             Some(Err(e)) => return Err(e),
@@ -436,4 +449,51 @@ fn read_linear(buf: &[u8], finished: bool) -> std::result::Result<Raw, McapError
         });
     }
     Ok(raw)
+}
+
+/// Walk the top-level records (opcode, u64 length, body) of a file that has no end, and find
+/// the first one that the file does not hold whole: its offset and a description. A length
+/// beyond any plausible record (other than the old writer's `!0` placeholder) is corruption.
+fn first_incomplete_record(
+    buf: &[u8],
+    limit: u64,
+) -> std::result::Result<Option<(usize, String)>, McapError> {
+    let mut pos = MAGIC.len();
+    while pos < buf.len() {
+        let Some(head) = buf.get(pos..pos + 9) else {
+            return Ok(Some((
+                pos,
+                format!("the file ends inside the header of the record at byte {pos}"),
+            )));
+        };
+        let opcode = head[0];
+        let len = u64::from_le_bytes(head[1..9].try_into().expect("8 bytes"));
+        let what = if opcode == records::op::CHUNK {
+            "chunk"
+        } else {
+            "record"
+        };
+        if len == u64::MAX {
+            return Ok(Some((
+                pos,
+                format!(
+                    "the {what} at byte {pos} was never finished (its header is still the writer's placeholder)"
+                ),
+            )));
+        }
+        let room = (buf.len() - pos - 9) as u64;
+        if len > room {
+            if len > limit {
+                return Err(McapError::RecordTooLarge { opcode, len });
+            }
+            return Ok(Some((
+                pos,
+                format!(
+                    "the file ends inside the {what} at byte {pos} ({room} of its {len} bytes present)"
+                ),
+            )));
+        }
+        pos += 9 + len as usize;
+    }
+    Ok(None)
 }

@@ -2,48 +2,10 @@
 //! linear theory (§5). It never runs the solver. Only this file turns results into exit codes:
 //! 0 success, 1 logs differ or the analysis failed, 2 bad input or a corrupt file.
 
-mod case_info;
-mod cli;
-mod dam_break;
-mod diff;
-mod error;
-mod fit;
-mod glob;
-mod info;
-mod log_reader;
-mod plots;
-mod reflection;
-mod report;
-
 use std::process::ExitCode;
 
 use clap::Parser;
-
-/// What a command concluded, when it ran to the end.
-pub enum Outcome {
-    Ok,
-    /// Logs differ, or nothing could be measured.
-    Failed,
-}
-
-fn run(cli: cli::Cli) -> anyhow::Result<Outcome> {
-    match cli.command {
-        cli::Command::Info { log } => info::run(&log),
-        cli::Command::Report {
-            log,
-            json,
-            plots,
-            window,
-        } => report::run(&log, json, plots.as_deref(), window),
-        cli::Command::Diff {
-            a,
-            b,
-            rtol,
-            atol,
-            topic,
-        } => diff::run(&a, &b, rtol, atol, topic.as_deref()),
-    }
-}
+use wavetank_analyze::{cli, run, Outcome};
 
 fn main() -> ExitCode {
     let cli = match cli::Cli::try_parse() {
