@@ -8,12 +8,12 @@ pub mod cli;
 pub mod dam_break;
 pub mod diff;
 pub mod error;
-pub mod fit;
-pub mod glob;
+mod fit;
+mod glob;
 pub mod info;
 pub mod log_reader;
-pub mod plots;
-pub mod reflection;
+mod plots;
+mod reflection;
 pub mod report;
 
 /// What a command concluded, when it ran to the end.
