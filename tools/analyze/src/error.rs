@@ -12,12 +12,16 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+    #[error("{path} is empty (0 bytes): not an MCAP log")]
+    Empty { path: String },
     #[error("{path} is not an MCAP file (it does not start with the MCAP magic bytes)")]
     NotMcap { path: String },
     #[error("{path} is corrupt: {detail}")]
     Corrupt { path: String, detail: String },
     #[error("{path} is truncated: {detail}")]
     Truncated { path: String, detail: String },
+    #[error("{path}: {detail}")]
+    Undecodable { path: String, detail: String },
     #[error("{0}")]
     BadArgument(String),
 }

@@ -49,31 +49,41 @@ pub struct ChannelLog {
 }
 
 impl ChannelLog {
-    /// Every message decoded as `T`; messages that do not decode are counted in the error.
+    /// Every message decoded as `T`; when some do not decode, the error counts them and names
+    /// the first (its time and serde's reason). It always contains [`UNDECODABLE`].
     pub fn decode<T: serde::de::DeserializeOwned>(&self) -> std::result::Result<Vec<T>, String> {
         let mut out = Vec::with_capacity(self.messages.len());
         let mut bad = 0usize;
+        let mut first: Option<String> = None;
         for m in &self.messages {
             match serde_json::from_slice::<T>(&m.data) {
                 Ok(v) => out.push(v),
-                Err(_) => bad += 1,
+                Err(e) => {
+                    bad += 1;
+                    first.get_or_insert_with(|| format!("first at t = {} s: {e}", m.t()));
+                }
             }
         }
         if bad > 0 {
             Err(format!(
-                "{bad} of {} messages on {} do not decode as {}",
+                "{bad} of {} messages on {} {UNDECODABLE} {} ({}); the channel is skipped",
                 self.messages.len(),
                 self.topic,
                 std::any::type_name::<T>()
                     .rsplit("::")
                     .next()
-                    .unwrap_or("?")
+                    .unwrap_or("?"),
+                first.unwrap_or_default()
             ))
         } else {
             Ok(out)
         }
     }
 }
+
+/// The phrase every [`ChannelLog::decode`] error carries, so a report can tell a channel whose
+/// messages do not match their schema from one that is merely missing or too short.
+pub const UNDECODABLE: &str = "do not decode as";
 
 /// How far a log that was cut short reaches.
 #[derive(Debug, Clone, PartialEq)]
@@ -171,6 +181,9 @@ pub fn read(path: &Path) -> Result<Log> {
 
 /// Read a log held in memory; `path` only names it in messages.
 pub fn read_bytes(path: &str, buf: &[u8]) -> Result<Log> {
+    if buf.is_empty() {
+        return Err(Error::Empty { path: path.into() });
+    }
     if !buf.starts_with(MAGIC) {
         return Err(Error::NotMcap { path: path.into() });
     }

@@ -221,10 +221,33 @@ pub fn run(
         }
     }
     let r = &a.report;
+    let undecodable: Vec<&String> = r
+        .warnings
+        .iter()
+        .filter(|w| w.contains(log_reader::UNDECODABLE))
+        .collect();
+    for w in &undecodable {
+        eprintln!("warning: {w}");
+    }
     let measured = r.gauges.iter().any(|g| g.height.is_some())
         || r.eq17.rms_relative.is_some()
         || r.energy.flap_work.is_some()
         || r.dam_break.as_ref().is_some_and(DamBreakOut::measured);
+    if !measured && !undecodable.is_empty() {
+        // Nothing came out, and at least part of the reason is bad input: exit 2, not 1.
+        return Err(crate::error::Error::Undecodable {
+            path: log.path.clone(),
+            detail: format!(
+                "nothing could be measured; messages that do not match their schema: {}",
+                undecodable
+                    .iter()
+                    .map(|s| s.as_str())
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            ),
+        }
+        .into());
+    }
     Ok(if measured {
         Outcome::Ok
     } else {
@@ -367,6 +390,16 @@ pub fn analyse(log: &Log, window: Option<(f64, f64)>) -> Analysis {
     wavelength.surface_reason = surface_wl.2;
     let (energy_out, energy) = energy_analysis(log, case.as_ref().and_then(|c| c.wavemaker));
     let dam_break = dam_break::analyse(log, case.as_ref());
+    // Channels whose messages do not match their schema are skipped (with their reason); say so
+    // at the top as well, since a damaged channel is not the same as a missing one.
+    let skipped = gauges_out
+        .iter()
+        .filter_map(|g| g.reason.clone())
+        .chain(eq17.reason.clone())
+        .chain(energy_out.reason.clone())
+        .chain(energy_out.flap_reason.clone())
+        .filter(|r| r.contains(log_reader::UNDECODABLE));
+    warnings.extend(skipped);
 
     Analysis {
         report: Report {

@@ -113,6 +113,24 @@ impl LogWriter {
             .expect("write");
     }
 
+    /// Write a payload as given (not necessarily JSON) on `topic` at time `t`.
+    pub fn write_raw(&mut self, topic: &str, t: f64, data: &[u8]) {
+        let ns = messages::seconds_to_nanos(t);
+        let id = self.channels[topic];
+        self.seq += 1;
+        self.w
+            .write_to_known_channel(
+                &MessageHeader {
+                    channel_id: id,
+                    sequence: self.seq,
+                    log_time: ns,
+                    publish_time: ns,
+                },
+                data,
+            )
+            .expect("write");
+    }
+
     pub fn finish(mut self) {
         self.w.finish().expect("finish");
     }
@@ -486,4 +504,16 @@ pub fn cloud_of(t: f64, points: &[(f64, f64, u8)]) -> messages::PointCloud {
         fields: messages::particle_layout::fields(),
         data: base64::engine::general_purpose::STANDARD.encode(data),
     }
+}
+
+/// Offsets of the top-level records of an MCAP file: (offset, opcode, body length).
+pub fn top_level_records(bytes: &[u8]) -> Vec<(usize, u8, u64)> {
+    let mut out = Vec::new();
+    let mut pos = 8;
+    while pos + 9 <= bytes.len() - 8 {
+        let len = u64::from_le_bytes(bytes[pos + 1..pos + 9].try_into().unwrap());
+        out.push((pos, bytes[pos], len));
+        pos += 9 + len as usize;
+    }
+    out
 }
