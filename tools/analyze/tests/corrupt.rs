@@ -140,9 +140,12 @@ fn old_writer_cut_mid_chunk_is_recovered_up_to_the_last_complete_chunk() {
     }
 }
 
+/// A payload maker for a bad gauge: time → message bytes.
+type Payload<'a> = &'a dyn Fn(f64) -> Vec<u8>;
+
 /// A small log with a case, a `run` record and the given gauges: (name, x, payload of sample i
 /// at time t, or None for a good sample).
-fn gauge_log(path: &std::path::Path, gauges: &[(&str, f64, Option<&dyn Fn(f64) -> Vec<u8>>)]) {
+fn gauge_log(path: &std::path::Path, gauges: &[(&str, f64, Option<Payload>)]) {
     let s = small();
     let field = s.field();
     let mut w = LogWriter::create(path);
