@@ -76,8 +76,18 @@ def cloud(msg):
     return rows
 
 
+def finished(path):
+    """Whether the log at `path` is a finished run (its last `run` record says so)."""
+    try:
+        with open(path, "rb") as f:
+            status = [m.metadata.get("status") for m in make_reader(f).iter_metadata() if m.name == "run"]
+        return bool(status) and status[-1] == "finished"
+    except Exception:
+        return False
+
+
 def run(case_path, scheme, dp, out, reuse):
-    if reuse and os.path.exists(out):
+    if reuse and finished(out):
         return None
     cmd = [WAVETANK, "run", case_path, "--set", f"scheme={scheme}", "--dp", repr(dp), "--out", out, "--force", "--quiet"]
     t0 = time.time()
