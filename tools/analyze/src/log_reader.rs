@@ -449,8 +449,15 @@ fn read_linear(buf: &[u8], finished: bool) -> std::result::Result<Raw, McapError
             }
         }
     }
-    if cut.is_none() && !saw_data_end {
-        cut = Some("the data section has no end record".into());
+    if cut.is_none() {
+        if !saw_data_end {
+            cut = Some("the data section has no end record".into());
+        } else if !finished {
+            cut = Some(
+                "the file ends after its data section, without the summary's end and the footer"
+                    .into(),
+            );
+        }
     }
     if let Some(detail) = cut {
         let reaches_ns = raw.messages.iter().map(|(_, m)| m.log_time).max();
