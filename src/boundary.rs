@@ -54,7 +54,8 @@ impl WallParticles {
         let beach = case.tank.beach;
         // Bed: rows below y = 0, from behind the flap to beyond the end wall; with a beach, to
         // one band past the toe, so the concave corner at the toe has no gap to leak through.
-        let bed_end = beach.map_or(len + band, |b| (b.toe + band).min(len + band));
+        // The end-wall columns below reach down through the bed rows' band, so the bed stops at L.
+        let bed_end = beach.map_or(len, |b| (b.toe + band).min(len));
         for k in 0..layers {
             let y = -(k as f64 + 0.5) * dp;
             let mut x = -band + 0.5 * dp;
@@ -86,7 +87,10 @@ impl WallParticles {
                     if x >= len || y >= top {
                         break;
                     }
-                    w.push(x, y, KIND_BOUNDARY);
+                    // Below y = 0 the bed rows (run on past the toe) already fill the corner.
+                    if y >= 0.0 {
+                        w.push(x, y, KIND_BOUNDARY);
+                    }
                     s += dp;
                 }
             }
@@ -124,12 +128,12 @@ impl WallParticles {
         self.x.is_empty()
     }
 
-    /// Place the flap's particles for flap state `f` with angular acceleration `alpha`.
+    /// Place the flap's particles for flap state `f`.
     /// A point at (s along, b behind) the plate sits at s·u − b·n with u = (sin θ, cos θ),
     /// n = (cos θ, −sin θ); it moves at ω (y, −x) and accelerates at α (y, −x) − ω² (x, y).
-    pub fn place_flap(&mut self, f: FlapState, alpha: f64) {
+    pub fn place_flap(&mut self, f: FlapState) {
         let (sin, cos) = f.angle.sin_cos();
-        let w = f.angular_velocity;
+        let (w, alpha) = (f.angular_velocity, f.angular_acceleration);
         for &(i, s, b) in &self.body {
             let x = s * sin - b * cos;
             let y = s * cos + b * sin;
@@ -182,7 +186,8 @@ impl WallParticles {
             })
             .collect();
         for (w, p) in pressures.into_iter().enumerate() {
-            // Negative wall pressure would glue the fluid to the wall; Adami clamp it at 0.
+            // Negative wall pressure would glue the fluid to the wall: clamped at 0 (our choice, as
+            // DualSPHysics does; Adami et al. do not clamp).
             let p = p.max(0.0);
             self.p[w] = p;
             self.rho[w] = eos.density(p);

@@ -245,7 +245,7 @@ impl Physics {
             h_over_dp: 1.5,
             rho0: 1000.0,
             gamma: 7.0,
-            sound_speed: round_sig(10.0 * (gravity * water_depth.max(0.0)).sqrt(), 3),
+            sound_speed: Self::modern_sound_speed(gravity, water_depth),
             gravity,
             viscosity: Viscosity::Artificial {
                 alpha: 0.01,
@@ -260,6 +260,12 @@ impl Physics {
             integrator: IntegratorName::Leapfrog,
             cfl: 0.2,
         }
+    }
+
+    /// The modern preset's c0 = 10 √(g h), to three digits: ten times the shallow-water wave
+    /// speed keeps density variations near 1 % for waves.
+    pub fn modern_sound_speed(gravity: f64, water_depth: f64) -> f64 {
+        round_sig(10.0 * (gravity * water_depth.max(0.0)).sqrt(), 3)
     }
 
     /// Smoothing length h' for spacing `dp`.
@@ -557,9 +563,11 @@ impl Case {
         let p = &self.physics;
         in_range("physics.h_over_dp", p.h_over_dp, 1.0, 3.0, true)?;
         positive("physics.rho0", p.rho0)?;
-        in_range("physics.gamma", p.gamma, 1.0, 10.0, true)?;
+        // γ = 1 would make the EOS elastic energy 0/0.
+        in_range("physics.gamma", p.gamma, 1.0, 10.0, false)?;
+        // Waves, hydrostatics and the preset sound speed all need g > 0.
+        in_range("physics.gravity", p.gravity, 0.0, 100.0, false)?;
         positive("physics.sound_speed", p.sound_speed)?;
-        in_range("physics.gravity", p.gravity, 0.0, 100.0, true)?;
         in_range("physics.cfl", p.cfl, 0.0, 1.0, false)?;
         match p.viscosity {
             Viscosity::Artificial { alpha, beta, tau } => {
@@ -696,6 +704,10 @@ impl CaseInput {
             integrator,
             cfl
         );
+        // The preset's c0 follows the gravity actually used, unless c0 itself was given.
+        if self.scheme == SchemeName::Modern && o.sound_speed.is_none() {
+            p.sound_speed = Physics::modern_sound_speed(p.gravity, self.tank.water_depth);
+        }
         let mut case = Case {
             name: self.name,
             description: self.description,

@@ -155,7 +155,8 @@ impl Resources {
     /// Solver state per fluid particle, bytes: the `Particles` arrays (six f64 and the u32 id,
     /// twice for the spare capacity of a grown `Vec`), two `Rate` arrays plus the one
     /// reordering builds, pressure, p/ρ², scratch, the packed `Neighbour` copy, the integrator's
-    /// four saved arrays, the grid's item and cell indices and the reorder permutation, and the
+    /// four saved arrays, the grid's item and cell indices and the reorder permutation, the
+    /// density-diffusion quantity, the energy sample's id-ordered rows (five f64), and the
     /// snapshot being encoded (36 bytes packed, 48 base64, ~50 JSON).
     pub fn bytes_per_fluid_particle() -> f64 {
         let particles = 6 * 8 + 4;
@@ -164,7 +165,9 @@ impl Resources {
             + 3 * 8
             + std::mem::size_of::<Neighbour>()
             + 4 * 8
-            + 3 * 4;
+            + 3 * 4
+            + 8
+            + 5 * 8;
         state as f64 + 36.0 + 48.0 + 50.0
     }
 

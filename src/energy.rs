@@ -1,8 +1,9 @@
 //! The energy budget per metre of tank width (DESIGN.md §3 `/energy`).
 //!
 //! kinetic + potential + internal + wall changes only by the flap's work and by dissipation
-//! (viscosity, the penalty damper, density diffusion), so flap_work − Δtotal ≥ 0 is the energy
-//! dissipated, and a negative value flags a scheme that creates energy.
+//! (viscosity, the penalty damper, the absorbing zone, which is the largest sink where there is
+//! one) and by density diffusion (not strictly dissipative), so flap_work − Δtotal is the
+//! energy dissipated, and a clearly negative value flags a scheme that creates energy.
 
 use crate::eos::Tait;
 use crate::geometry::TankWalls;

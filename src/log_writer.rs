@@ -55,6 +55,8 @@ pub enum LogError {
         path: PathBuf,
         source: mcap::McapError,
     },
+    #[error("log {path}: no channel {topic} was registered")]
+    UnknownTopic { path: PathBuf, topic: String },
 }
 
 impl LogError {
@@ -210,7 +212,10 @@ impl<W: Write + Seek> LogWriter<W> {
         let channel_id = *self
             .channels
             .get(topic)
-            .unwrap_or_else(|| panic!("topic {topic} was not registered"));
+            .ok_or_else(|| LogError::UnknownTopic {
+                path: self.path.clone(),
+                topic: topic.to_string(),
+            })?;
         let data = serde_json::to_vec(msg).expect("messages always serialise");
         let ns = messages::seconds_to_nanos(t);
         self.sequence = self.sequence.wrapping_add(1);

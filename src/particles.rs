@@ -51,7 +51,7 @@ impl Particles {
         self.id = ids;
     }
 
-    /// Total mass, summed in index order.
+    /// Total mass, summed in the current (cell) order; `/energy` sums in id order instead.
     pub fn total_mass(&self) -> f64 {
         self.mass.iter().sum()
     }

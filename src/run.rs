@@ -410,7 +410,7 @@ impl Sampler {
             &sim.walls(t),
             sim.penalty().as_ref(),
         );
-        let moment = sim.flap_moment();
+        let moment = sim.sample_state();
         log.write(
             messages::TOPIC_ENERGY,
             t,
@@ -451,6 +451,8 @@ impl Sampler {
         sim: &mut Simulation,
         log: &mut LogWriter<W>,
     ) -> Result<(), LogError> {
+        // Walls placed and extrapolated at this very state, whatever else was sampled.
+        sim.sample_state();
         let t = sim.t;
         let p = &sim.particles;
         let stride = particle_layout::STRIDE as usize;

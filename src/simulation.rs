@@ -209,18 +209,7 @@ impl Simulation {
             case.tank.water_depth,
         );
         let particles = initial_particles(case, &eos);
-        let support = kernel.support();
-        let lean = case
-            .wavemaker
-            .map_or(0.0, |w| w.amplitude / case.tank.water_depth)
-            * case.tank.height;
-        let grid = CellGrid::new(
-            -lean - support,
-            case.tank.length + support,
-            -support,
-            case.tank.height + support,
-            support,
-        );
+        let grid = new_grid();
         let mut sim = Simulation {
             case: case.clone(),
             particles,
@@ -278,9 +267,11 @@ impl Simulation {
         self.wall_particles.as_ref().map(|w| &w.0)
     }
 
-    /// Moment of the water on the flap about the hinge at the current state, N·m per m.
-    /// Evaluated into scratch memory: sampling never changes the run.
-    pub fn flap_moment(&mut self) -> f64 {
+    /// Evaluate the rates at the current state into scratch memory, so sampling never changes
+    /// the run, and return the moment of the water on the flap about the hinge, N·m per m.
+    /// The wall particles are left placed and extrapolated at the current state too, so what a
+    /// snapshot shows of them does not depend on which other channels were sampled.
+    pub fn sample_state(&mut self) -> f64 {
         let mut rates = std::mem::take(&mut self.sample_rates);
         self.evaluate(self.t, &mut rates);
         let moment = rates.iter().map(|r| r.flap_moment).sum();
@@ -317,7 +308,7 @@ impl Simulation {
             .map(|(&rho, &p)| p / (rho * rho))
             .collect_into_vec(&mut self.p_over_rho2);
         if let Some((w, wgrid)) = &mut self.wall_particles {
-            w.place_flap(flap, flap.angular_acceleration);
+            w.place_flap(flap);
             wgrid.bin(&w.x, &w.y);
             let g = self.case.physics.gravity;
             let (grid, p, pr) = (&self.grid, &self.particles, &self.pressure);
@@ -402,8 +393,11 @@ impl Simulation {
         self.step += 1;
         self.dt = dt;
         self.grid_current = false;
-        let first = *self.first_dt.get_or_insert(dt);
-        self.check(dt, first)
+        // The collapse test uses the step the state allows, not the one taken: landing on a
+        // sample time may legitimately shorten a step by any amount.
+        let stable = self.stable_dt();
+        let first = *self.first_dt.get_or_insert(stable);
+        self.check(stable, first)
     }
 
     /// Put the particles (and their current rates) in cell order.

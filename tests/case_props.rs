@@ -308,7 +308,11 @@ fn arb_valid_case() -> impl Strategy<Value = Value> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(CASES))]
+    // A fixed seed, so CI runs the same inputs every time and a failure reproduces.
+    #![proptest_config(ProptestConfig {
+        rng_seed: proptest::test_runner::RngSeed::Fixed(20261213),
+        ..ProptestConfig::with_cases(CASES)
+    })]
 
     #[test]
     fn arbitrary_text_never_panics(text in ".{0,300}") {

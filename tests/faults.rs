@@ -354,10 +354,12 @@ fn write_error_mid_run_stops_with_a_message_and_a_readable_log() {
         .and_then(|s| s.split(' ').next())
         .and_then(|s| s.parse().ok())
         .unwrap_or_else(|| panic!("no reach in {text}"));
-    // The analyzer prints 3 decimals; every message up to the flushed time is in the file.
+    // The analyzer prints 3 decimals; every message up to the flushed time is in the file. It
+    // may hold more: a chunk can land whole even when the write after it (its message index)
+    // is the one that fails, and the reader keeps every whole chunk.
     assert!(
-        (reach - flushed).abs() < 1.5e-3,
-        "flushed to {flushed}, readable to {reach}"
+        reach >= flushed - 1.5e-3,
+        "flushed to {flushed}, readable only to {reach}"
     );
     eprintln!(
         "write error: stopped after {wall:.1} s wall, file {size} B (limit {} B), readable to t = {reach:.3} s: {}",

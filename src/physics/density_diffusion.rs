@@ -53,7 +53,9 @@ impl DensityDiffusion {
             DensityDiffusionKind::None | DensityDiffusionKind::Molteni => rho,
             // Antuono et al. (2010) is rejected at validation.
             DensityDiffusionKind::Fourtakas | DensityDiffusionKind::Antuono => {
-                rho - eos.density(self.rho0_g * (self.depth - y))
+                // Far above the still water the hydrostatic "tension" would pass −B, where the
+                // EOS has no inverse; no real particle gets there, so clamp rather than NaN.
+                rho - eos.density((self.rho0_g * (self.depth - y)).max(-0.999 * eos.b))
             }
         }
     }

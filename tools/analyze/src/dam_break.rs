@@ -147,8 +147,7 @@ pub fn analyse(log: &Log, case: Option<&CaseInfo>) -> Option<DamBreakOut> {
             Err(e) => bad.push(format!("t = {t:.4} s: {e}")),
         }
     }
-    out.front
-        .sort_by(|p, q| p.big_t.partial_cmp(&q.big_t).unwrap());
+    out.front.sort_by(|p, q| p.big_t.total_cmp(&q.big_t));
     out.snapshots_with_front = out.front.len();
     if out.front.is_empty() {
         out.reason = Some(if bad.is_empty() {

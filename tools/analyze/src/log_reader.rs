@@ -426,7 +426,9 @@ fn read_linear(buf: &[u8], finished: bool) -> std::result::Result<Raw, McapError
         let event = match reader.next_event() {
             None => break,
             Some(Ok(ev)) => ev,
-            Some(Err(McapError::UnexpectedEof)) => {
+            // Running out of bytes is a cut only at the end of what the file holds; before it,
+            // a record (e.g. a damaged chunk decompressing short) ended where it should not.
+            Some(Err(McapError::UnexpectedEof)) if fed >= buf.len() => {
                 cut.get_or_insert_with(|| "the file ends inside a record".into());
                 break;
             }
@@ -471,6 +473,23 @@ fn read_linear(buf: &[u8], finished: bool) -> std::result::Result<Raw, McapError
     Ok(raw)
 }
 
+/// Whether a chunk record's body (possibly cut) is consistent with the record length `len`:
+/// start and end time, uncompressed size and CRC (28 bytes), the compression name (u32 length
+/// and bytes), then the u64 length of the records, which together must make up `len` exactly.
+/// A body too short to tell is taken as consistent.
+fn chunk_length_consistent(body: &[u8], len: u64) -> bool {
+    let Some(name_len) = body.get(28..32) else {
+        return true;
+    };
+    let name_len = u32::from_le_bytes(name_len.try_into().expect("4 bytes")) as usize;
+    let at = 32 + name_len;
+    let Some(records_len) = body.get(at..at + 8) else {
+        return name_len as u64 + 40 <= len;
+    };
+    let records_len = u64::from_le_bytes(records_len.try_into().expect("8 bytes"));
+    (at as u64 + 8).checked_add(records_len) == Some(len)
+}
+
 /// Walk the top-level records (opcode, u64 length, body) of a file that has no end, and find
 /// the first one that the file does not hold whole: its offset and a description. A length
 /// beyond any plausible record (other than the old writer's `!0` placeholder) is corruption.
@@ -505,6 +524,14 @@ fn first_incomplete_record(
         if len > room {
             if len > limit {
                 return Err(McapError::RecordTooLarge { opcode, len });
+            }
+            // A chunk states its own size inside (compression name, records length): a cut
+            // chunk agrees with its record length, one whose length field was damaged does not.
+            if opcode == records::op::CHUNK && !chunk_length_consistent(&buf[pos + 9..], len) {
+                return Err(McapError::BadChunkLength {
+                    header: len,
+                    available: room,
+                });
             }
             return Ok(Some((
                 pos,
