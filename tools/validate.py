@@ -331,6 +331,9 @@ def write_markdown(results, out):
          "`cases/validation/`, `coarse` is 2·dp. Heights are against Eq. (15) at the exact k, wavelength",
          "against the full dispersion relation; all gauges are analysed in one window from the far",
          "gauge's settled front to the end (see `analyse_flap`).", ""]
+    notes = os.path.join(ROOT, "docs", "validation-notes.md")
+    if os.path.exists(notes):
+        L += [open(notes).read().rstrip(), ""]
     L += targets(results)
     flap = [r for r in results if "report" in r]
     if flap:
