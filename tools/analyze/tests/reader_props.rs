@@ -95,6 +95,39 @@ fn exercise(orig: &Log, bytes: &[u8]) -> Result<Log, Error> {
     Ok(log)
 }
 
+/// The records inside one chunk record (opcode and length included), decompressed by the mcap
+/// crate's reader without any CRC check, or the error it stops at: a flip that leaves this
+/// unchanged leaves the chunk's content intact.
+fn chunk_records(chunk: &[u8]) -> String {
+    use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
+    let mut reader = LinearReader::new_with_options(
+        LinearReaderOptions::default()
+            .with_skip_start_magic(true)
+            .with_skip_end_magic(true)
+            .with_record_length_limit(64 << 20),
+    );
+    let mut fed = 0;
+    let mut out = String::new();
+    while let Some(event) = reader.next_event() {
+        match event {
+            Ok(LinearReadEvent::ReadRequest(n)) => {
+                let n = n.min(chunk.len() - fed);
+                reader.insert(n).copy_from_slice(&chunk[fed..fed + n]);
+                reader.notify_read(n);
+                fed += n;
+            }
+            Ok(LinearReadEvent::Record { opcode, data }) => {
+                out.push_str(&format!("{opcode} {data:?}\n"));
+            }
+            Err(e) => {
+                out.push_str(&format!("error {e}\n"));
+                break; // the reader keeps returning its error
+            }
+        }
+    }
+    out
+}
+
 fn cases(n: u32) -> ProptestConfig {
     let n = std::env::var("PROPTEST_CASES")
         .ok()
@@ -157,13 +190,14 @@ proptest! {
     /// Bits flipped inside one chunk (header, compressed data, CRC) of a finished log, or of a
     /// log cut after that chunk: corruption, never a silently accepted log.
     ///
-    /// KNOWN BUG, open: with the fixed seed it finds a golden log whose first chunk has one
-    /// flipped data bit and which is cut inside its second chunk: the reader drops the damaged
-    /// chunk's messages and reports the file as truncated with nothing recovered, instead of
-    /// reporting corruption. Nothing wrong is accepted, but the damage is not named. Run with
-    /// `--ignored` while fixing it.
+    /// One exception, in the cut file only: zstd has bits that do not change what a frame
+    /// decodes to. The seed finds one in the golden log's first chunk: byte 108, 16 bytes into
+    /// its zstd frame, with bit 1 flipped still decodes to the same 6038 bytes and CRC (`zstd -d`
+    /// agrees). A cut file has no data-section CRC, and the chunk CRC covers the uncompressed
+    /// bytes, so nothing can see such a flip; the chunk's content is intact. When the damaged
+    /// chunk decodes to exactly the original records, the file must read exactly as the same
+    /// cut without the flips.
     #[test]
-    #[ignore = "known bug: a damaged chunk before a cut reads as truncation (see the doc comment)"]
     fn bit_flip_inside_a_chunk_is_corruption(
         which in 0usize..2,
         chunk in 0.0f64..1.0,
@@ -190,8 +224,26 @@ proptest! {
         if m == b.bytes {
             return Ok(()); // the flips cancelled out
         }
+        let invisible = cut_after && {
+            let clean = chunk_records(&b.bytes[s..e]);
+            prop_assert!(!clean.contains("error"), "the base chunk at {} does not read", s);
+            chunk_records(&m[s..e]) == clean
+        };
         if cut_after {
             m.truncate(e + (m.len() - e) / 3);
+        }
+        if invisible {
+            let clean = exercise(&b.log, &b.bytes[..m.len()]);
+            let read = exercise(&b.log, &m);
+            prop_assert!(
+                format!("{read:?}") == format!("{clean:?}"),
+                "a flip that leaves the chunk's records unchanged reads differently: {}",
+                match &read {
+                    Ok(log) => format!("{:?}", log.truncated.as_ref().map(|t| t.describe())),
+                    Err(e) => e.to_string(),
+                }
+            );
+            return Ok(());
         }
         match exercise(&b.log, &m) {
             Err(Error::Corrupt { detail, .. }) => {
