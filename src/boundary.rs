@@ -54,8 +54,9 @@ impl WallParticles {
         let beach = case.tank.beach;
         // Bed: rows below y = 0, from behind the flap to beyond the end wall; with a beach, to
         // one band past the toe, so the concave corner at the toe has no gap to leak through.
-        // The end-wall columns below reach down through the bed rows' band, so the bed stops at L.
-        let bed_end = beach.map_or(len, |b| (b.toe + band).min(len));
+        // The bed rows run on under the end wall (the corner block); the end-wall columns start
+        // above them, so no place holds two particles and no gap opens when L/dp is not whole.
+        let bed_end = beach.map_or(len + band, |b| (b.toe + band).min(len + band));
         for k in 0..layers {
             let y = -(k as f64 + 0.5) * dp;
             let mut x = -band + 0.5 * dp;
@@ -64,10 +65,10 @@ impl WallParticles {
                 x += dp;
             }
         }
-        // End wall: columns beyond x = L, from the bed rows up to the top.
+        // End wall: columns beyond x = L, from above the bed rows up to the top.
         for k in 0..layers {
             let x = len + (k as f64 + 0.5) * dp;
-            let mut y = -band + 0.5 * dp;
+            let mut y = 0.5 * dp;
             while y < top {
                 w.push(x, y, KIND_BOUNDARY);
                 y += dp;
@@ -192,5 +193,67 @@ impl WallParticles {
             self.p[w] = p;
             self.rho[w] = eos.density(p);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn case(extra: &str, dp: f64) -> Case {
+        Case::from_json_str(&format!(
+            r#"{{"name":"t","tank":{{"length":1.0,"height":0.3,"water_depth":0.2{extra}}},
+            "resolution":{{"dp":{dp}}},"duration":1,
+            "output":{{"gauge_rate":10,"surface_rate":10,"snapshot_rate":1,"energy_rate":10}}}}"#
+        ))
+        .unwrap()
+    }
+
+    /// No two wall particles closer than dp/2, and every point on the middle row/column of the
+    /// band behind the bed and the end wall within 0.6 dp of one (a whole lattice gives 0.5): no
+    /// doubled corner, no gap (L/dp need not be whole).
+    fn check_layout(case: &Case) {
+        let dp = case.resolution.dp;
+        let eos = Tait::new(1000.0, 14.0, 7.0);
+        let layers = 3;
+        let w = WallParticles::new(case, layers, &eos);
+        for i in 0..w.len() {
+            for j in 0..i {
+                let d = (w.x[i] - w.x[j]).hypot(w.y[i] - w.y[j]);
+                assert!(
+                    d > 0.5 * dp,
+                    "particles {i} and {j} at ({}, {}) coincide",
+                    w.x[i],
+                    w.y[i]
+                );
+            }
+        }
+        let band = layers as f64 * dp;
+        let len = case.tank.length;
+        let mut probes = Vec::new();
+        // Probes inside the band (half a spacing in from its outer edges).
+        let inner = band - 0.5 * dp;
+        for i in 0..200 {
+            let x = -inner + (len + 2.0 * inner) * i as f64 / 199.0;
+            probes.push((x, -0.5 * band));
+        }
+        // Above the bed band the end-wall columns; the corner block below is the bed rows'.
+        for i in 0..100 {
+            probes.push((len + 0.5 * band, (case.tank.height - 0.1) * i as f64 / 99.0));
+        }
+        for (px, py) in probes {
+            if case.bed_height(px.min(len)) > 0.0 {
+                continue; // under the beach: covered by its own rows
+            }
+            let near = (0..w.len()).any(|k| (w.x[k] - px).hypot(w.y[k] - py) < 0.6 * dp);
+            assert!(near, "gap in the wall particles at ({px}, {py})");
+        }
+    }
+
+    #[test]
+    fn walls_have_no_doubled_corner_and_no_gap() {
+        check_layout(&case("", 0.016));
+        check_layout(&case("", 0.01));
+        check_layout(&case(r#","beach":{"toe":0.6,"slope":0.5}"#, 0.0125));
     }
 }
