@@ -88,8 +88,9 @@ impl WallParticles {
                     if x >= len || y >= top {
                         break;
                     }
-                    // Below y = 0 the bed rows (run on past the toe) already fill the corner.
-                    if y >= 0.0 {
+                    // Below y = 0 and within the bed rows' reach (a band past the toe) the bed
+                    // rows already fill the corner; beyond it these points close the wall.
+                    if y >= 0.0 || x >= bed_end {
                         w.push(x, y, KIND_BOUNDARY);
                     }
                     s += dp;
@@ -241,6 +242,7 @@ mod tests {
         for i in 0..100 {
             probes.push((len + 0.5 * band, (case.tank.height - 0.1) * i as f64 / 99.0));
         }
+        // The beach toe's rows are checked by running water over them (tests/beach_toe_leak.rs).
         for (px, py) in probes {
             if case.bed_height(px.min(len)) > 0.0 {
                 continue; // under the beach: covered by its own rows
