@@ -637,19 +637,16 @@ mod tests {
         }
     }
 
-    /// The disk fills mid-run: the run stops with the OS error, no panic, and every message up
-    /// to the reported flushed time is in the bytes written.
-    #[test]
-    fn a_full_disk_stops_the_run_and_keeps_what_was_flushed() {
-        let case = tiny(&[]);
+    /// Run `case` on a disk of `limit` bytes with the stop flag preset to `signal` (0: none).
+    fn run_on_disk(case: &Case, limit: usize, signal: usize) -> (RunReport, Rc<RefCell<Vec<u8>>>) {
         let bytes = Rc::new(RefCell::new(Vec::new()));
         let disk = FullDisk {
             bytes: Rc::clone(&bytes),
-            limit: 16_000,
+            limit,
         };
-        let path = Path::new("full-disk.mcap");
-        let log = LogWriter::new(disk, path, &case, info()).unwrap();
-        let stop = AtomicUsize::new(0);
+        let path = Path::new("disk.mcap");
+        let log = LogWriter::new(disk, path, case, info()).unwrap();
+        let stop = AtomicUsize::new(signal);
         let opts = RunOptions {
             out: path,
             force: false,
@@ -657,7 +654,15 @@ mod tests {
             stop: &stop,
             progress: Progress::Quiet,
         };
-        let r = run_with_log(&case, &opts, log);
+        (run_with_log(case, &opts, log), bytes)
+    }
+
+    /// The disk fills mid-run: the run stops with the OS error, no panic, and every message up
+    /// to the reported flushed time is in the bytes written.
+    #[test]
+    fn a_full_disk_stops_the_run_and_keeps_what_was_flushed() {
+        let case = tiny(&[]);
+        let (r, bytes) = run_on_disk(&case, 16_000, 0);
         let Outcome::LogFailed { message, flushed_t } = &r.outcome else {
             panic!("expected a log failure, got {:?}", r.outcome);
         };
@@ -685,22 +690,7 @@ mod tests {
     #[test]
     fn a_stop_before_the_first_step_still_finishes_the_log() {
         let case = tiny(&[]);
-        let bytes = Rc::new(RefCell::new(Vec::new()));
-        let disk = FullDisk {
-            bytes: Rc::clone(&bytes),
-            limit: usize::MAX,
-        };
-        let path = Path::new("stop.mcap");
-        let log = LogWriter::new(disk, path, &case, info()).unwrap();
-        let stop = AtomicUsize::new(15);
-        let opts = RunOptions {
-            out: path,
-            force: false,
-            info: info(),
-            stop: &stop,
-            progress: Progress::Quiet,
-        };
-        let r = run_with_log(&case, &opts, log);
+        let (r, bytes) = run_on_disk(&case, usize::MAX, 15);
         assert_eq!(r.outcome, Outcome::Interrupted(15));
         assert_eq!((r.end_t, r.steps), (0.0, 0));
         let bytes = bytes.borrow();
