@@ -4,8 +4,7 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
 use common::*;
 use serde_json::{json, Value};
@@ -190,50 +189,29 @@ fn sparse_snapshots_and_a_short_column_give_reasons() {
     assert!(r["dam_break"].is_null(), "{}", r["dam_break"]);
 }
 
-fn solver() -> Option<PathBuf> {
-    let me = PathBuf::from(env!("CARGO_BIN_EXE_wavetank-analyze"));
-    let p = me.with_file_name(format!("wavetank{}", std::env::consts::EXE_SUFFIX));
-    p.exists().then_some(p)
-}
-
 #[test]
 fn real_dam_break_log_gives_the_front() {
-    let Some(wavetank) = solver() else {
-        eprintln!(
-            "SKIPPED: no wavetank binary beside wavetank-analyze (run cargo test --workspace)"
-        );
-        return;
-    };
     let dir = scratch("dam_break_solver");
     let log = dir.join("dam_break.mcap");
     let case = concat!(env!("CARGO_MANIFEST_DIR"), "/../../cases/dam_break.json");
-    let o = Command::new(&wavetank)
-        .args([
-            "run",
-            case,
-            "--set",
-            "output.snapshot_rate=100",
-            "--duration",
-            "0.25",
-            "--dp",
-            "0.008",
-            "--out",
-            log.to_str().unwrap(),
-            "--force",
-            "--quiet",
-        ])
-        .output()
-        .unwrap();
-    if !o.status.success() && String::from_utf8_lossy(&o.stderr).contains("unrecognized subcommand")
+    if run_solver(&[
+        "run",
+        case,
+        "--set",
+        "output.snapshot_rate=100",
+        "--duration",
+        "0.25",
+        "--dp",
+        "0.008",
+        "--out",
+        log.to_str().unwrap(),
+        "--force",
+        "--quiet",
+    ])
+    .is_none()
     {
-        eprintln!("SKIPPED: this wavetank binary has no `run` command yet");
         return;
     }
-    assert!(
-        o.status.success(),
-        "wavetank run failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
     let r = report_json(&log, &[]);
     let d = &r["dam_break"];
     assert!(d.is_object(), "no dam_break: {r}");

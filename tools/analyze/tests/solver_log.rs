@@ -6,26 +6,11 @@
 
 mod common;
 
-use std::path::PathBuf;
-use std::process::Command;
-
 use common::*;
 use serde_json::Value;
 
-fn solver() -> Option<PathBuf> {
-    let me = PathBuf::from(env!("CARGO_BIN_EXE_wavetank-analyze"));
-    let p = me.with_file_name(format!("wavetank{}", std::env::consts::EXE_SUFFIX));
-    p.exists().then_some(p)
-}
-
 #[test]
 fn report_and_diff_on_a_real_solver_log() {
-    let Some(wavetank) = solver() else {
-        eprintln!(
-            "SKIPPED: no wavetank binary beside wavetank-analyze (run cargo test --workspace)"
-        );
-        return;
-    };
     let dir = scratch("solver_log");
     let case = dir.join("tiny.json");
     std::fs::write(
@@ -43,27 +28,18 @@ fn report_and_diff_on_a_real_solver_log() {
     )
     .unwrap();
     let log = dir.join("tiny.mcap");
-    let o = Command::new(&wavetank)
-        .args([
-            "run",
-            case.to_str().unwrap(),
-            "--out",
-            log.to_str().unwrap(),
-            "--force",
-            "--quiet",
-        ])
-        .output()
-        .unwrap();
-    if !o.status.success() && String::from_utf8_lossy(&o.stderr).contains("unrecognized subcommand")
+    if run_solver(&[
+        "run",
+        case.to_str().unwrap(),
+        "--out",
+        log.to_str().unwrap(),
+        "--force",
+        "--quiet",
+    ])
+    .is_none()
     {
-        eprintln!("SKIPPED: this wavetank binary has no `run` command yet");
         return;
     }
-    assert!(
-        o.status.success(),
-        "wavetank run failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
 
     let r = report_json(&log, &[]);
     let gauges = r["gauges"].as_array().unwrap();

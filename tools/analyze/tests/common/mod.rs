@@ -517,3 +517,23 @@ pub fn top_level_records(bytes: &[u8]) -> Vec<(usize, u8, u64)> {
     }
     out
 }
+
+/// Run the `wavetank` solver binary built beside the analyzer with `args`, asserting it
+/// succeeds; `None` (with a note) when it is not built, i.e. the tests ran without --workspace.
+pub fn run_solver(args: &[&str]) -> Option<()> {
+    let me = PathBuf::from(env!("CARGO_BIN_EXE_wavetank-analyze"));
+    let bin = me.with_file_name(format!("wavetank{}", std::env::consts::EXE_SUFFIX));
+    if !bin.exists() {
+        eprintln!(
+            "SKIPPED: no wavetank binary beside wavetank-analyze (run cargo test --workspace)"
+        );
+        return None;
+    }
+    let o = Command::new(&bin).args(args).output().unwrap();
+    assert!(
+        o.status.success(),
+        "wavetank run failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    Some(())
+}
