@@ -8,6 +8,7 @@ use super::continuity::continuity;
 use super::density_diffusion::DensityDiffusion;
 use super::momentum::pressure_coefficient;
 use super::penalty::Penalty;
+use super::shifting::{Concentration, FickianShifting};
 use super::viscosity::ViscousTerm;
 use crate::boundary::WallParticles;
 use crate::geometry::TankWalls;
@@ -24,6 +25,8 @@ pub struct Rate {
     pub drho: f64,
     /// Moment this particle exerts on the flap about the hinge, N·m per m, + in the +angle sense.
     pub flap_moment: f64,
+    /// ∇C and its moment matrix, summed only when the scheme shifts particles.
+    pub concentration: Concentration,
 }
 
 /// A fluid neighbour's data, packed in cell order so the pair loop reads it contiguously.
@@ -86,6 +89,7 @@ pub struct Terms<'a, K: Kernel> {
     pub diffusion: DensityDiffusion,
     pub wall: WallTerm<'a>,
     pub gravity: f64,
+    pub shifting: Option<FickianShifting>,
 }
 
 /// Compute the rate of every fluid particle into `out`. `p_over_rho2[i]` = p_i/ρ_i², and
@@ -121,6 +125,9 @@ pub fn fluid_rates<K: Kernel>(
                     let vij = (vxi - nj.vx, vyi - nj.vy);
                     let (m_j, rho_j) = (nj.mass, nj.rho);
                     r.drho += continuity(m_j, vij, grad);
+                    if terms.shifting.is_some() {
+                        r.concentration.add(m_j / rho_j, rij, f);
+                    }
                     if terms.diffusion.is_active() {
                         let psi = (diffused[i], nj.diffused);
                         r.drho += terms.diffusion.term(psi.0, psi.1, r2 * f, r2, m_j / rho_j);
@@ -149,7 +156,7 @@ pub fn fluid_rates<K: Kernel>(
                     r.flap_moment = p.mass[i] * wall.flap_moment_per_mass;
                 }
                 WallTerm::Particles(w, wgrid) => {
-                    wall_particle_terms(&terms.kernel, w, wgrid, p, i, p_over_rho2[i], &mut r)
+                    wall_particle_terms(terms, w, wgrid, p, i, p_over_rho2[i], &mut r)
                 }
             }
             r
@@ -161,7 +168,7 @@ pub fn fluid_rates<K: Kernel>(
 /// viscosity), and the reaction of the flap's particles as a moment about the hinge.
 #[inline]
 fn wall_particle_terms<K: Kernel>(
-    kernel: &K,
+    terms: &Terms<K>,
     w: &WallParticles,
     wgrid: &CellGrid,
     p: &Particles,
@@ -169,6 +176,7 @@ fn wall_particle_terms<K: Kernel>(
     p_over_rho2_i: f64,
     r: &mut Rate,
 ) {
+    let kernel = &terms.kernel;
     let support2 = kernel.support().powi(2);
     let (xi, yi) = (p.x[i], p.y[i]);
     let m_w = w.mass;
@@ -182,6 +190,9 @@ fn wall_particle_terms<K: Kernel>(
         let grad = (rij.0 * f, rij.1 * f);
         let vij = (p.vx[i] - w.vx[j], p.vy[i] - w.vy[j]);
         r.drho += continuity(m_w, vij, grad);
+        if terms.shifting.is_some() {
+            r.concentration.add(m_w / w.rho[j], rij, f);
+        }
         let c = pressure_coefficient(m_w, p_over_rho2_i, w.p[j] / (w.rho[j] * w.rho[j]), 0.0);
         r.ax -= c * grad.0;
         r.ay -= c * grad.1;
