@@ -640,12 +640,6 @@ impl Case {
                 true,
             )?;
         }
-        if p.density_diffusion.kind == DensityDiffusionKind::Antuono {
-            return field(
-                "physics.density_diffusion.kind",
-                "\"antuono\" is not implemented yet; use \"molteni\" or \"fourtakas\"",
-            );
-        }
         Ok(())
     }
 }

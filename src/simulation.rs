@@ -13,7 +13,9 @@ use crate::neighbours::CellGrid;
 use crate::particles::Particles;
 use crate::physics::density_diffusion::DensityDiffusion;
 use crate::physics::penalty::Penalty;
-use crate::physics::rates::{fluid_rates, pack, Neighbour, Rate, Terms, WallTerm};
+use crate::physics::rates::{
+    diffusion_gradients, fluid_rates, pack, Neighbour, Own, Rate, Terms, WallTerm,
+};
 use crate::physics::shifting::FickianShifting;
 use crate::physics::viscosity::{ArtificialViscosity, LaminarViscosity, ViscousTerm};
 use crate::wavemaker::{Flap, FlapState};
@@ -127,6 +129,8 @@ pub struct Simulation {
     pressure: Vec<f64>,
     p_over_rho2: Vec<f64>,
     diffused: Vec<f64>,
+    /// ∇ψ^L of the Antuono diffusion, by particle index (empty for the other forms).
+    diffusion_gradient: Vec<(f64, f64)>,
     packed: Vec<Neighbour>,
     saved: Saved,
     scratch: Vec<f64>,
@@ -248,6 +252,7 @@ impl Simulation {
             pressure: Vec::new(),
             p_over_rho2: Vec::new(),
             diffused: Vec::new(),
+            diffusion_gradient: Vec::new(),
             packed: Vec::new(),
             saved: Saved::default(),
             scratch: Vec::new(),
@@ -352,13 +357,19 @@ impl Simulation {
             &self.diffused,
             &mut self.packed,
         );
-        let (grid, p, por2, psi, packed) = (
-            &self.grid,
-            &self.particles,
-            &self.p_over_rho2,
-            &self.diffused,
-            &self.packed,
-        );
+        if diffusion.needs_gradient() {
+            let (grid, p, psi) = (&self.grid, &self.particles, &self.diffused);
+            let (packed, out) = (&mut self.packed, &mut self.diffusion_gradient);
+            with_kernel!(self.kernel, |k| diffusion_gradients(
+                &k, grid, packed, p, psi, out
+            ));
+        }
+        let (grid, p, packed) = (&self.grid, &self.particles, &self.packed);
+        let own = Own {
+            p_over_rho2: &self.p_over_rho2,
+            diffused: &self.diffused,
+            gradient: &self.diffusion_gradient,
+        };
         with_kernel!(self.kernel, |kernel| {
             let terms = Terms {
                 kernel,
@@ -368,7 +379,7 @@ impl Simulation {
                 gravity,
                 shifting,
             };
-            fluid_rates(&terms, grid, packed, p, por2, psi, out)
+            fluid_rates(&terms, grid, packed, p, own, out)
         });
         // Summed in index order: deterministic.
         let moment: f64 = out.iter().map(|r| r.flap_moment).sum();

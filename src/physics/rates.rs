@@ -5,7 +5,7 @@
 use rayon::prelude::*;
 
 use super::continuity::continuity;
-use super::density_diffusion::DensityDiffusion;
+use super::density_diffusion::{DensityDiffusion, GradientSums};
 use super::momentum::pressure_coefficient;
 use super::penalty::Penalty;
 use super::shifting::{Concentration, FickianShifting};
@@ -41,6 +41,9 @@ pub struct Neighbour {
     pub p_over_rho2: f64,
     /// The density-diffusion quantity ψ.
     pub diffused: f64,
+    /// Its renormalised gradient ∇ψ^L, when the diffusion form uses it (else zero).
+    pub grad_x: f64,
+    pub grad_y: f64,
     /// Index in the particle arrays.
     pub index: u32,
 }
@@ -66,10 +69,48 @@ pub fn pack(
                 mass: p.mass[j],
                 p_over_rho2: p_over_rho2[j],
                 diffused: diffused[j],
+                grad_x: 0.0,
+                grad_y: 0.0,
                 index: j as u32,
             }
         })
         .collect_into_vec(out);
+}
+
+/// The renormalised gradient ∇ψ^L of every fluid particle (Antuono et al. 2010), by particle
+/// index into `out`, and written into the packed neighbours for the pair loop.
+pub fn diffusion_gradients<K: Kernel>(
+    kernel: &K,
+    grid: &CellGrid,
+    packed: &mut [Neighbour],
+    p: &Particles,
+    diffused: &[f64],
+    out: &mut Vec<(f64, f64)>,
+) {
+    let support2 = kernel.support().powi(2);
+    let near: &[Neighbour] = packed;
+    (0..p.len())
+        .into_par_iter()
+        .map(|i| {
+            let (xi, yi) = (p.x[i], p.y[i]);
+            let mut sums = GradientSums::default();
+            grid.for_each_range_near(xi, yi, |a, b| {
+                for nj in &near[a..b] {
+                    let rij = (xi - nj.x, yi - nj.y);
+                    let r2 = rij.0 * rij.0 + rij.1 * rij.1;
+                    if r2 >= support2 || nj.index as usize == i || r2 == 0.0 {
+                        continue;
+                    }
+                    let f = kernel.grad_factor(r2.sqrt());
+                    sums.add(nj.mass / nj.rho, rij, f, nj.diffused - diffused[i]);
+                }
+            });
+            sums.gradient()
+        })
+        .collect_into_vec(out);
+    packed.par_iter_mut().for_each(|nj| {
+        (nj.grad_x, nj.grad_y) = out[nj.index as usize];
+    });
 }
 
 /// The wall treatment the pair loop applies.
@@ -92,18 +133,28 @@ pub struct Terms<'a, K: Kernel> {
     pub shifting: Option<FickianShifting>,
 }
 
-/// Compute the rate of every fluid particle into `out`. `p_over_rho2[i]` = p_i/ρ_i², and
-/// `diffused[i]` the density-diffusion quantity ψ_i;
-/// `packed` is the fluid [`pack`]ed in `grid`'s cell order.
+/// The fluid particles' own data the pair loop needs besides their positions and velocities.
+#[derive(Clone, Copy)]
+pub struct Own<'a> {
+    /// p_i/ρ_i².
+    pub p_over_rho2: &'a [f64],
+    /// The density-diffusion quantity ψ_i.
+    pub diffused: &'a [f64],
+    /// ∇ψ_i^L by particle index, or empty when the diffusion form does not use it.
+    pub gradient: &'a [(f64, f64)],
+}
+
+/// Compute the rate of every fluid particle into `out`; `packed` is the fluid [`pack`]ed in
+/// `grid`'s cell order.
 pub fn fluid_rates<K: Kernel>(
     terms: &Terms<K>,
     grid: &CellGrid,
     packed: &[Neighbour],
     p: &Particles,
-    p_over_rho2: &[f64],
-    diffused: &[f64],
+    own: Own,
     out: &mut Vec<Rate>,
 ) {
+    let (p_over_rho2, diffused) = (own.p_over_rho2, own.diffused);
     let support2 = terms.kernel.support().powi(2);
     (0..p.len())
         .into_par_iter()
@@ -111,6 +162,7 @@ pub fn fluid_rates<K: Kernel>(
             let (xi, yi) = (p.x[i], p.y[i]);
             let (vxi, vyi) = (p.vx[i], p.vy[i]);
             let rho_i = p.rho[i];
+            let grad_i = own.gradient.get(i).copied().unwrap_or_default();
             let mut r = Rate::default();
             let (mut visc_x, mut visc_y) = (0.0, 0.0);
             grid.for_each_range_near(xi, yi, |a, b| {
@@ -130,7 +182,9 @@ pub fn fluid_rates<K: Kernel>(
                     }
                     if terms.diffusion.is_active() {
                         let psi = (diffused[i], nj.diffused);
-                        r.drho += terms.diffusion.term(psi.0, psi.1, r2 * f, r2, m_j / rho_j);
+                        let grad_sum = (grad_i.0 + nj.grad_x, grad_i.1 + nj.grad_y);
+                        let vol_j = m_j / rho_j;
+                        r.drho += terms.diffusion.term(psi, grad_sum, rij, r2 * f, r2, vol_j);
                     }
                     let pi_ij = match terms.viscosity {
                         ViscousTerm::Artificial(av) => av.pi(rij, vij, r2, rho_i, rho_j),
