@@ -179,19 +179,6 @@ pub enum Boundary {
     Mdbc,
 }
 
-/// Particle shifting (`physics.shifting`): keeps the particles evenly spread.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum Shifting {
-    None,
-    /// Fickian shifting of Lind et al. (2012) with D = A h' |v| dt (Skillen et al. 2013), no
-    /// shift normal to the free surface where ∇·r < `surface_threshold` (Mokos et al. 2017).
-    Fickian {
-        coefficient: f64,
-        surface_threshold: f64,
-    },
-}
-
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum IntegratorName {
@@ -219,16 +206,9 @@ pub struct Physics {
     pub viscosity: Viscosity,
     pub density_diffusion: DensityDiffusion,
     pub boundary: Boundary,
-    /// Absent in logs written before it existed: read as none.
-    #[serde(default = "no_shifting")]
-    pub shifting: Shifting,
     pub integrator: IntegratorName,
     /// Courant number of the acoustic limit dt ≤ cfl · h' / (c0 + max|v|).
     pub cfl: f64,
-}
-
-fn no_shifting() -> Shifting {
-    Shifting::None
 }
 
 impl Physics {
@@ -252,7 +232,6 @@ impl Physics {
                 delta: 0.0,
             },
             boundary: Boundary::Penalty { kp: 2e6, kd: 100.0 },
-            shifting: Shifting::None,
             integrator: IntegratorName::Leapfrog,
             cfl: 0.2,
         }
@@ -278,7 +257,6 @@ impl Physics {
                 delta: 0.1,
             },
             boundary: Boundary::Adami,
-            shifting: Shifting::None,
             integrator: IntegratorName::Leapfrog,
             cfl: 0.2,
         }
@@ -619,27 +597,6 @@ impl Case {
                 )
             }
         }
-        if let Shifting::Fickian {
-            coefficient,
-            surface_threshold,
-        } = p.shifting
-        {
-            in_range(
-                "physics.shifting.coefficient",
-                coefficient,
-                0.0,
-                10.0,
-                false,
-            )?;
-            // ∇·r is 2 inside 2-D fluid and about 1 at a free surface.
-            in_range(
-                "physics.shifting.surface_threshold",
-                surface_threshold,
-                0.0,
-                2.0,
-                true,
-            )?;
-        }
         Ok(())
     }
 }
@@ -714,7 +671,6 @@ struct PhysicsOverrides {
     viscosity: Option<Viscosity>,
     density_diffusion: Option<DensityDiffusion>,
     boundary: Option<Boundary>,
-    shifting: Option<Shifting>,
     integrator: Option<IntegratorName>,
     cfl: Option<f64>,
 }
@@ -739,7 +695,6 @@ impl CaseInput {
             viscosity,
             density_diffusion,
             boundary,
-            shifting,
             integrator,
             cfl
         );
@@ -975,7 +930,7 @@ fn fill_preset_block(case: &mut Value, set: &str) {
     let ["physics", block, _, ..] = keys.as_slice() else {
         return;
     };
-    if !["viscosity", "density_diffusion", "boundary", "shifting"].contains(block) {
+    if !["viscosity", "density_diffusion", "boundary"].contains(block) {
         return;
     }
     let Some(root) = case.as_object_mut() else {

@@ -5,7 +5,7 @@ use rayon::prelude::*;
 
 use crate::absorber::Absorber;
 use crate::boundary::WallParticles;
-use crate::case::{Boundary, Case, IntegratorName, KernelName, Shifting, Viscosity};
+use crate::case::{Boundary, Case, IntegratorName, KernelName, Viscosity};
 use crate::eos::Tait;
 use crate::geometry::{initial_particles, Tank, TankWalls};
 use crate::kernel::{CubicSpline, Kernel, WendlandC2};
@@ -16,7 +16,6 @@ use crate::physics::penalty::Penalty;
 use crate::physics::rates::{
     diffusion_gradients, fluid_rates, pack, Neighbour, Own, Rate, Terms, WallTerm,
 };
-use crate::physics::shifting::FickianShifting;
 use crate::physics::viscosity::{ArtificialViscosity, LaminarViscosity, ViscousTerm};
 use crate::wavemaker::{Flap, FlapState};
 
@@ -117,7 +116,6 @@ pub struct Simulation {
     wall_particles: Option<(WallParticles, CellGrid)>,
     viscosity: ViscousTerm,
     diffusion: DensityDiffusion,
-    shifting: Option<FickianShifting>,
     tank: Tank,
     flap: Option<Flap>,
     absorber: Option<Absorber>,
@@ -214,17 +212,6 @@ impl Simulation {
             ph.gravity,
             case.tank.water_depth,
         );
-        let shifting = match ph.shifting {
-            Shifting::None => None,
-            Shifting::Fickian {
-                coefficient,
-                surface_threshold,
-            } => Some(FickianShifting {
-                coefficient,
-                h,
-                surface_threshold,
-            }),
-        };
         let particles = initial_particles(case, &eos);
         let grid = new_grid();
         let mut sim = Simulation {
@@ -241,7 +228,6 @@ impl Simulation {
             wall_particles,
             viscosity,
             diffusion,
-            shifting,
             tank: Tank::new(case),
             absorber: Absorber::for_case(case),
             flap: case.wavemaker.map(|w| Flap::new(&w, case.tank.water_depth)),
@@ -338,12 +324,8 @@ impl Simulation {
             (None, Some((w, wgrid))) => WallTerm::Particles(w, wgrid),
             (None, None) => unreachable!("every scheme has a wall treatment"),
         };
-        let (viscosity, diffusion, shifting, gravity) = (
-            self.viscosity,
-            self.diffusion,
-            self.shifting,
-            self.case.physics.gravity,
-        );
+        let (viscosity, diffusion, gravity) =
+            (self.viscosity, self.diffusion, self.case.physics.gravity);
         self.particles
             .rho
             .par_iter()
@@ -377,7 +359,6 @@ impl Simulation {
                 diffusion,
                 wall,
                 gravity,
-                shifting,
             };
             fluid_rates(&terms, grid, packed, p, own, out)
         });
@@ -416,7 +397,6 @@ impl Simulation {
             IntegratorName::Leapfrog => self.leapfrog(dt),
             IntegratorName::Symplectic => self.symplectic(dt),
         }
-        self.shift(dt);
         if let Some(a) = &self.absorber {
             a.damp(&mut self.particles, dt);
         }
@@ -429,21 +409,6 @@ impl Simulation {
         let stable = self.stable_dt();
         let first = *self.first_dt.get_or_insert(stable);
         self.check(stable, first)
-    }
-
-    /// Particle shifting at the end of a step, from the concentration the step's last
-    /// evaluation summed (see [`FickianShifting`]).
-    fn shift(&mut self, dt: f64) {
-        let Some(shifting) = self.shifting else {
-            return;
-        };
-        let p = &mut self.particles;
-        for (i, r) in self.rates.iter().enumerate() {
-            let speed = p.vx[i].hypot(p.vy[i]);
-            let (dx, dy) = shifting.displacement(r.concentration, speed, dt);
-            p.x[i] += dx;
-            p.y[i] += dy;
-        }
     }
 
     /// Put the particles (and their current rates) in cell order.

@@ -6,5 +6,4 @@ pub mod density_diffusion;
 pub mod momentum;
 pub mod penalty;
 pub mod rates;
-pub mod shifting;
 pub mod viscosity;

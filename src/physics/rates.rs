@@ -8,7 +8,6 @@ use super::continuity::continuity;
 use super::density_diffusion::{DensityDiffusion, GradientSums};
 use super::momentum::pressure_coefficient;
 use super::penalty::Penalty;
-use super::shifting::{Concentration, FickianShifting};
 use super::viscosity::ViscousTerm;
 use crate::boundary::WallParticles;
 use crate::geometry::TankWalls;
@@ -25,8 +24,6 @@ pub struct Rate {
     pub drho: f64,
     /// Moment this particle exerts on the flap about the hinge, N·m per m, + in the +angle sense.
     pub flap_moment: f64,
-    /// ∇C and its moment matrix, summed only when the scheme shifts particles.
-    pub concentration: Concentration,
 }
 
 /// A fluid neighbour's data, packed in cell order so the pair loop reads it contiguously.
@@ -130,7 +127,6 @@ pub struct Terms<'a, K: Kernel> {
     pub diffusion: DensityDiffusion,
     pub wall: WallTerm<'a>,
     pub gravity: f64,
-    pub shifting: Option<FickianShifting>,
 }
 
 /// The fluid particles' own data the pair loop needs besides their positions and velocities.
@@ -177,9 +173,6 @@ pub fn fluid_rates<K: Kernel>(
                     let vij = (vxi - nj.vx, vyi - nj.vy);
                     let (m_j, rho_j) = (nj.mass, nj.rho);
                     r.drho += continuity(m_j, vij, grad);
-                    if terms.shifting.is_some() {
-                        r.concentration.add(m_j / rho_j, rij, f);
-                    }
                     if terms.diffusion.is_active() {
                         let psi = (diffused[i], nj.diffused);
                         let grad_sum = (grad_i.0 + nj.grad_x, grad_i.1 + nj.grad_y);
@@ -210,7 +203,7 @@ pub fn fluid_rates<K: Kernel>(
                     r.flap_moment = p.mass[i] * wall.flap_moment_per_mass;
                 }
                 WallTerm::Particles(w, wgrid) => {
-                    wall_particle_terms(terms, w, wgrid, p, i, p_over_rho2[i], &mut r)
+                    wall_particle_terms(&terms.kernel, w, wgrid, p, i, p_over_rho2[i], &mut r)
                 }
             }
             r
@@ -222,7 +215,7 @@ pub fn fluid_rates<K: Kernel>(
 /// viscosity), and the reaction of the flap's particles as a moment about the hinge.
 #[inline]
 fn wall_particle_terms<K: Kernel>(
-    terms: &Terms<K>,
+    kernel: &K,
     w: &WallParticles,
     wgrid: &CellGrid,
     p: &Particles,
@@ -230,7 +223,6 @@ fn wall_particle_terms<K: Kernel>(
     p_over_rho2_i: f64,
     r: &mut Rate,
 ) {
-    let kernel = &terms.kernel;
     let support2 = kernel.support().powi(2);
     let (xi, yi) = (p.x[i], p.y[i]);
     let m_w = w.mass;
@@ -244,9 +236,6 @@ fn wall_particle_terms<K: Kernel>(
         let grad = (rij.0 * f, rij.1 * f);
         let vij = (p.vx[i] - w.vx[j], p.vy[i] - w.vy[j]);
         r.drho += continuity(m_w, vij, grad);
-        if terms.shifting.is_some() {
-            r.concentration.add(m_w / w.rho[j], rij, f);
-        }
         let c = pressure_coefficient(m_w, p_over_rho2_i, w.p[j] / (w.rho[j] * w.rho[j]), 0.0);
         r.ax -= c * grad.0;
         r.ay -= c * grad.1;
