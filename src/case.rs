@@ -206,6 +206,11 @@ pub struct Physics {
     pub viscosity: Viscosity,
     pub density_diffusion: DensityDiffusion,
     pub boundary: Boundary,
+    /// Strength s ∈ [0, 1] of the kernel gradient correction of the pressure term (Bonet &
+    /// Lok 1999), B = I + s (A⁻¹ − I); 0 is off. Absent in logs written before it existed:
+    /// read as 0.
+    #[serde(default)]
+    pub kernel_correction: f64,
     pub integrator: IntegratorName,
     /// Courant number of the acoustic limit dt ≤ cfl · h' / (c0 + max|v|).
     pub cfl: f64,
@@ -232,6 +237,7 @@ impl Physics {
                 delta: 0.0,
             },
             boundary: Boundary::Penalty { kp: 2e6, kd: 100.0 },
+            kernel_correction: 0.0,
             integrator: IntegratorName::Leapfrog,
             cfl: 0.2,
         }
@@ -257,6 +263,7 @@ impl Physics {
                 delta: 0.1,
             },
             boundary: Boundary::Adami,
+            kernel_correction: 0.75,
             integrator: IntegratorName::Leapfrog,
             cfl: 0.2,
         }
@@ -569,6 +576,13 @@ impl Case {
         in_range("physics.gravity", p.gravity, 0.0, 100.0, false)?;
         positive("physics.sound_speed", p.sound_speed)?;
         in_range("physics.cfl", p.cfl, 0.0, 1.0, false)?;
+        in_range(
+            "physics.kernel_correction",
+            p.kernel_correction,
+            0.0,
+            1.0,
+            true,
+        )?;
         match p.viscosity {
             Viscosity::Artificial { alpha, beta, tau } => {
                 in_range("physics.viscosity.alpha", alpha, 0.0, 10.0, true)?;
@@ -671,6 +685,7 @@ struct PhysicsOverrides {
     viscosity: Option<Viscosity>,
     density_diffusion: Option<DensityDiffusion>,
     boundary: Option<Boundary>,
+    kernel_correction: Option<f64>,
     integrator: Option<IntegratorName>,
     cfl: Option<f64>,
 }
@@ -695,6 +710,7 @@ impl CaseInput {
             viscosity,
             density_diffusion,
             boundary,
+            kernel_correction,
             integrator,
             cfl
         );

@@ -14,7 +14,8 @@ use crate::particles::Particles;
 use crate::physics::density_diffusion::DensityDiffusion;
 use crate::physics::penalty::Penalty;
 use crate::physics::rates::{
-    diffusion_gradients, fluid_rates, pack, Neighbour, Own, Rate, Terms, WallTerm,
+    correction_matrices, diffusion_gradients, fluid_rates, pack, Neighbour, Own, Rate, Terms,
+    WallTerm,
 };
 use crate::physics::viscosity::{ArtificialViscosity, LaminarViscosity, ViscousTerm};
 use crate::wavemaker::{Flap, FlapState};
@@ -129,6 +130,8 @@ pub struct Simulation {
     diffused: Vec<f64>,
     /// ∇ψ^L of the Antuono diffusion, by particle index (empty for the other forms).
     diffusion_gradient: Vec<(f64, f64)>,
+    /// Kernel-gradient correction matrices by particle index (empty without it).
+    correction: Vec<[f64; 3]>,
     packed: Vec<Neighbour>,
     saved: Saved,
     scratch: Vec<f64>,
@@ -239,6 +242,7 @@ impl Simulation {
             p_over_rho2: Vec::new(),
             diffused: Vec::new(),
             diffusion_gradient: Vec::new(),
+            correction: Vec::new(),
             packed: Vec::new(),
             saved: Saved::default(),
             scratch: Vec::new(),
@@ -346,11 +350,21 @@ impl Simulation {
                 &k, grid, packed, p, psi, out
             ));
         }
+        let strength = self.case.physics.kernel_correction;
+        if strength > 0.0 {
+            let (grid, p) = (&self.grid, &self.particles);
+            let walls = self.wall_particles.as_ref().map(|(w, g)| (w, g));
+            let (packed, out) = (&mut self.packed, &mut self.correction);
+            with_kernel!(self.kernel, |k| correction_matrices(
+                &k, grid, packed, p, walls, strength, out
+            ));
+        }
         let (grid, p, packed) = (&self.grid, &self.particles, &self.packed);
         let own = Own {
             p_over_rho2: &self.p_over_rho2,
             diffused: &self.diffused,
             gradient: &self.diffusion_gradient,
+            correction: &self.correction,
         };
         with_kernel!(self.kernel, |kernel| {
             let terms = Terms {

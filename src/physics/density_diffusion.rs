@@ -16,6 +16,7 @@
 //! so only the particle-scale noise is diffused. We apply it to the hydrostatically corrected
 //! ψ = ρ − ρ^H(y), so the slight curvature of the Tait hydrostatic profile is left alone too.
 
+use super::kernel_correction::{apply, Moment};
 use crate::case::DensityDiffusionKind;
 use crate::eos::Tait;
 
@@ -96,10 +97,8 @@ pub struct GradientSums {
     /// Σ_j (ψ_j − ψ_i) ∇_i W_ij V_j.
     gx: f64,
     gy: f64,
-    /// Σ_j r_ji ⊗ ∇_i W_ij V_j (symmetric: ∇_i W_ij = r_ij f).
-    axx: f64,
-    axy: f64,
-    ayy: f64,
+    /// L⁻¹ = Σ_j r_ji ⊗ ∇_i W_ij V_j.
+    moment: Moment,
 }
 
 impl GradientSums {
@@ -109,23 +108,17 @@ impl GradientSums {
         let vf = vol_j * f;
         self.gx += vf * dpsi * rij.0;
         self.gy += vf * dpsi * rij.1;
-        self.axx -= vf * rij.0 * rij.0;
-        self.axy -= vf * rij.0 * rij.1;
-        self.ayy -= vf * rij.1 * rij.1;
+        self.moment.add(vol_j, rij, f);
     }
 
     /// ∇ψ^L = L Σ (ψ_j − ψ_i) ∇W V, or the plain sum where the matrix cannot be inverted (a
-    /// particle with too few neighbours, where L would amplify noise).
+    /// particle with too few neighbours, where L would amplify noise; det L⁻¹ is 1 inside the
+    /// fluid and about ¼ at a free surface).
     pub fn gradient(&self) -> (f64, f64) {
-        let det = self.axx * self.ayy - self.axy * self.axy;
-        // The matrix is I inside the fluid and about ½ I at a free surface.
-        if det < 0.05 {
-            return (self.gx, self.gy);
+        match self.moment.inverse(0.05) {
+            Some(l) => apply(l, (self.gx, self.gy)),
+            None => (self.gx, self.gy),
         }
-        (
-            (self.ayy * self.gx - self.axy * self.gy) / det,
-            (-self.axy * self.gx + self.axx * self.gy) / det,
-        )
     }
 }
 

@@ -3,6 +3,7 @@
 
 pub mod continuity;
 pub mod density_diffusion;
+pub mod kernel_correction;
 pub mod momentum;
 pub mod penalty;
 pub mod rates;

@@ -6,6 +6,7 @@ use rayon::prelude::*;
 
 use super::continuity::continuity;
 use super::density_diffusion::{DensityDiffusion, GradientSums};
+use super::kernel_correction::{apply, Moment, IDENTITY};
 use super::momentum::pressure_coefficient;
 use super::penalty::Penalty;
 use super::viscosity::ViscousTerm;
@@ -41,6 +42,8 @@ pub struct Neighbour {
     /// Its renormalised gradient ∇ψ^L, when the diffusion form uses it (else zero).
     pub grad_x: f64,
     pub grad_y: f64,
+    /// The kernel-gradient correction B_j (xx, xy, yy), identity when not used.
+    pub b: [f64; 3],
     /// Index in the particle arrays.
     pub index: u32,
 }
@@ -68,6 +71,7 @@ pub fn pack(
                 diffused: diffused[j],
                 grad_x: 0.0,
                 grad_y: 0.0,
+                b: IDENTITY,
                 index: j as u32,
             }
         })
@@ -110,6 +114,54 @@ pub fn diffusion_gradients<K: Kernel>(
     });
 }
 
+/// The kernel gradient correction B_i of every fluid particle, from its fluid and wall
+/// neighbours (see [`kernel_correction`](super::kernel_correction)), by particle index into
+/// `out` and written into the packed neighbours for the pair loop.
+pub fn correction_matrices<K: Kernel>(
+    kernel: &K,
+    grid: &CellGrid,
+    packed: &mut [Neighbour],
+    p: &Particles,
+    walls: Option<(&WallParticles, &CellGrid)>,
+    strength: f64,
+    out: &mut Vec<[f64; 3]>,
+) {
+    let support2 = kernel.support().powi(2);
+    let near: &[Neighbour] = packed;
+    (0..p.len())
+        .into_par_iter()
+        .map(|i| {
+            let (xi, yi) = (p.x[i], p.y[i]);
+            let mut a = Moment::default();
+            let mut add = |vol: f64, rij: (f64, f64), r2: f64| {
+                a.add(vol, rij, kernel.grad_factor(r2.sqrt()));
+            };
+            grid.for_each_range_near(xi, yi, |lo, hi| {
+                for nj in &near[lo..hi] {
+                    let rij = (xi - nj.x, yi - nj.y);
+                    let r2 = rij.0 * rij.0 + rij.1 * rij.1;
+                    if r2 < support2 && nj.index as usize != i && r2 > 0.0 {
+                        add(nj.mass / nj.rho, rij, r2);
+                    }
+                }
+            });
+            if let Some((w, wgrid)) = walls {
+                wgrid.for_each_near(xi, yi, |j| {
+                    let rij = (xi - w.x[j], yi - w.y[j]);
+                    let r2 = rij.0 * rij.0 + rij.1 * rij.1;
+                    if r2 < support2 && r2 > 0.0 {
+                        add(w.mass / w.rho[j], rij, r2);
+                    }
+                });
+            }
+            a.correction(strength)
+        })
+        .collect_into_vec(out);
+    packed.par_iter_mut().for_each(|nj| {
+        nj.b = out[nj.index as usize];
+    });
+}
+
 /// The wall treatment the pair loop applies.
 #[derive(Clone, Copy)]
 pub enum WallTerm<'a> {
@@ -138,6 +190,8 @@ pub struct Own<'a> {
     pub diffused: &'a [f64],
     /// ∇ψ_i^L by particle index, or empty when the diffusion form does not use it.
     pub gradient: &'a [(f64, f64)],
+    /// B_i by particle index, or empty without kernel-gradient correction.
+    pub correction: &'a [[f64; 3]],
 }
 
 /// Compute the rate of every fluid particle into `out`; `packed` is the fluid [`pack`]ed in
@@ -159,6 +213,8 @@ pub fn fluid_rates<K: Kernel>(
             let (vxi, vyi) = (p.vx[i], p.vy[i]);
             let rho_i = p.rho[i];
             let grad_i = own.gradient.get(i).copied().unwrap_or_default();
+            let b_i = own.correction.get(i).copied().unwrap_or(IDENTITY);
+            let corrected = !own.correction.is_empty();
             let mut r = Rate::default();
             let (mut visc_x, mut visc_y) = (0.0, 0.0);
             grid.for_each_range_near(xi, yi, |a, b| {
@@ -188,9 +244,17 @@ pub fn fluid_rates<K: Kernel>(
                             0.0
                         }
                     };
-                    let c = pressure_coefficient(m_j, p_over_rho2[i], nj.p_over_rho2, pi_ij);
-                    r.ax -= c * grad.0;
-                    r.ay -= c * grad.1;
+                    if corrected {
+                        let (a_i, a_j) = (apply(b_i, grad), apply(nj.b, grad));
+                        let (c_i, c_j) = (m_j * p_over_rho2[i], m_j * nj.p_over_rho2);
+                        let c_v = m_j * pi_ij;
+                        r.ax -= c_i * a_i.0 + c_j * a_j.0 + c_v * grad.0;
+                        r.ay -= c_i * a_i.1 + c_j * a_j.1 + c_v * grad.1;
+                    } else {
+                        let c = pressure_coefficient(m_j, p_over_rho2[i], nj.p_over_rho2, pi_ij);
+                        r.ax -= c * grad.0;
+                        r.ay -= c * grad.1;
+                    }
                 }
             });
             r.ax += visc_x;
@@ -203,7 +267,7 @@ pub fn fluid_rates<K: Kernel>(
                     r.flap_moment = p.mass[i] * wall.flap_moment_per_mass;
                 }
                 WallTerm::Particles(w, wgrid) => {
-                    wall_particle_terms(&terms.kernel, w, wgrid, p, i, p_over_rho2[i], &mut r)
+                    wall_particle_terms(&terms.kernel, w, wgrid, p, own, i, &mut r)
                 }
             }
             r
@@ -219,10 +283,12 @@ fn wall_particle_terms<K: Kernel>(
     w: &WallParticles,
     wgrid: &CellGrid,
     p: &Particles,
+    own: Own,
     i: usize,
-    p_over_rho2_i: f64,
     r: &mut Rate,
 ) {
+    let p_over_rho2_i = own.p_over_rho2[i];
+    let b_i = own.correction.get(i).copied().unwrap_or(IDENTITY);
     let support2 = kernel.support().powi(2);
     let (xi, yi) = (p.x[i], p.y[i]);
     let m_w = w.mass;
@@ -233,9 +299,11 @@ fn wall_particle_terms<K: Kernel>(
             return;
         }
         let f = kernel.grad_factor(r2.sqrt());
-        let grad = (rij.0 * f, rij.1 * f);
+        let raw = (rij.0 * f, rij.1 * f);
         let vij = (p.vx[i] - w.vx[j], p.vy[i] - w.vy[j]);
-        r.drho += continuity(m_w, vij, grad);
+        r.drho += continuity(m_w, vij, raw);
+        // The pressure term with the fluid particle's correction (the identity without it).
+        let grad = apply(b_i, raw);
         let c = pressure_coefficient(m_w, p_over_rho2_i, w.p[j] / (w.rho[j] * w.rho[j]), 0.0);
         r.ax -= c * grad.0;
         r.ay -= c * grad.1;
