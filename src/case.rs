@@ -1092,6 +1092,9 @@ mod tests {
         assert!(m.contains("unknown field `foot`"), "{m}");
         let (f, _) = refused(|c| c["physics"]["kernel"] = json!("gauss"));
         assert_eq!(f, "physics.kernel");
+        let (f, m) = refused(|c| c["physics"]["kernel_correction"] = json!(1.5));
+        assert_eq!(f, "physics.kernel_correction");
+        assert!(m.contains("[0, 1]"), "{m}");
         let (f, _) = refused(|c| c["scheme"] = json!(1));
         assert_eq!(f, "scheme");
     }

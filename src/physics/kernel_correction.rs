@@ -169,6 +169,14 @@ mod tests {
         assert!(surface.det() < 0.5 && full[2] > 1.8, "A = {surface:?}");
         let b = surface.correction(1.0);
         assert!(b[2] > 1.0 && b[2] < 1.3, "B at the surface = {b:?}");
+        // The strength mixes B between I and the correction.
+        let m = moment(0.01);
+        assert_eq!(m.correction(0.0), IDENTITY);
+        let (half, full) = (m.correction(0.5), m.correction(1.0));
+        for k in 0..3 {
+            let mid = 0.5 * (IDENTITY[k] + full[k]);
+            assert!((half[k] - mid).abs() < 1e-12, "{half:?} vs {full:?}");
+        }
         // One row lower the kernel is nearly full and B is nearly the inverse.
         let below = moment(0.01);
         assert!(below.det() > 0.6, "A one row down = {below:?}");
