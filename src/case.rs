@@ -263,7 +263,7 @@ impl Physics {
                 delta: 0.1,
             },
             boundary: Boundary::Adami,
-            kernel_correction: 0.75,
+            kernel_correction: 0.0,
             integrator: IntegratorName::Leapfrog,
             cfl: 0.2,
         }

@@ -14,8 +14,8 @@ use crate::particles::Particles;
 use crate::physics::density_diffusion::DensityDiffusion;
 use crate::physics::penalty::Penalty;
 use crate::physics::rates::{
-    correction_matrices, diffusion_gradients, fluid_rates, pack, Neighbour, Own, Rate, Terms,
-    WallTerm,
+    correction_matrices, diffusion_gradients, fluid_rates, pack, scatter_correction, Neighbour,
+    Own, Rate, Terms, WallTerm,
 };
 use crate::physics::viscosity::{ArtificialViscosity, LaminarViscosity, ViscousTerm};
 use crate::wavemaker::{Flap, FlapState};
@@ -130,7 +130,8 @@ pub struct Simulation {
     diffused: Vec<f64>,
     /// ∇ψ^L of the Antuono diffusion, by particle index (empty for the other forms).
     diffusion_gradient: Vec<(f64, f64)>,
-    /// Kernel-gradient correction matrices by particle index (empty without it).
+    /// Kernel gradient correction matrices B_i by particle index (empty without it), from the
+    /// last evaluation that advanced the state.
     correction: Vec<[f64; 3]>,
     packed: Vec<Neighbour>,
     saved: Saved,
@@ -251,7 +252,7 @@ impl Simulation {
             first_dt: None,
         };
         let mut rates = Vec::new();
-        sim.last_power = sim.evaluate(0.0, &mut rates);
+        sim.last_power = sim.evaluate(0.0, &mut rates, true);
         sim.rates = rates;
         sim
     }
@@ -282,7 +283,7 @@ impl Simulation {
     /// snapshot shows of them does not depend on which other channels were sampled.
     pub fn sample_state(&mut self) -> f64 {
         let mut rates = std::mem::take(&mut self.sample_rates);
-        self.evaluate(self.t, &mut rates);
+        self.evaluate(self.t, &mut rates, false);
         let moment = rates.iter().map(|r| r.flap_moment).sum();
         self.sample_rates = rates;
         moment
@@ -298,8 +299,10 @@ impl Simulation {
     }
 
     /// Evaluate every rate at the current particle state and time t into `out`; returns the
-    /// flap power −M ω.
-    fn evaluate(&mut self, t: f64, out: &mut Vec<Rate>) -> f64 {
+    /// flap power −M ω. `advancing` evaluations (not samples) keep their kernel moments as the
+    /// next evaluation's correction B: taking B from one step earlier, when the particles have
+    /// moved by a small fraction of dp, saves a second pass over the neighbours.
+    fn evaluate(&mut self, t: f64, out: &mut Vec<Rate>, advancing: bool) -> f64 {
         let flap = self.flap_state(t);
         let walls = self.tank.walls(flap);
         self.grid.bin(&self.particles.x, &self.particles.y);
@@ -351,13 +354,15 @@ impl Simulation {
             ));
         }
         let strength = self.case.physics.kernel_correction;
-        if strength > 0.0 {
+        if strength > 0.0 && self.correction.len() != self.particles.len() {
             let (grid, p) = (&self.grid, &self.particles);
             let walls = self.wall_particles.as_ref().map(|(w, g)| (w, g));
             let (packed, out) = (&mut self.packed, &mut self.correction);
             with_kernel!(self.kernel, |k| correction_matrices(
                 &k, grid, packed, p, walls, strength, out
             ));
+        } else if strength > 0.0 {
+            scatter_correction(&mut self.packed, &self.correction);
         }
         let (grid, p, packed) = (&self.grid, &self.particles, &self.packed);
         let own = Own {
@@ -376,6 +381,11 @@ impl Simulation {
             };
             fluid_rates(&terms, grid, packed, p, own, out)
         });
+        if strength > 0.0 && advancing {
+            out.par_iter()
+                .map(|r| r.moment.correction(strength))
+                .collect_into_vec(&mut self.correction);
+        }
         // Summed in index order: deterministic.
         let moment: f64 = out.iter().map(|r| r.flap_moment).sum();
         -moment * flap.angular_velocity
@@ -432,6 +442,10 @@ impl Simulation {
         self.particles.permute(&order, &mut self.scratch);
         let rates: Vec<Rate> = order.iter().map(|&o| self.rates[o as usize]).collect();
         self.rates = rates;
+        if !self.correction.is_empty() {
+            let b = order.iter().map(|&o| self.correction[o as usize]).collect();
+            self.correction = b;
+        }
         self.grid_current = false;
     }
 
@@ -465,7 +479,7 @@ impl Simulation {
         }
         let p0 = self.last_power;
         let mut rates = std::mem::take(&mut self.rates);
-        let p1 = self.evaluate(self.t + dt, &mut rates);
+        let p1 = self.evaluate(self.t + dt, &mut rates, true);
         self.rates = rates;
         let p = &mut self.particles;
         let s = &self.saved;
@@ -484,7 +498,7 @@ impl Simulation {
     /// ε = −Dⁿ⁺½/ρⁿ⁺½ dt. Two evaluations per step.
     fn symplectic(&mut self, dt: f64) {
         let mut rates = std::mem::take(&mut self.rates);
-        self.evaluate(self.t, &mut rates);
+        self.evaluate(self.t, &mut rates, true);
         self.rates = rates;
         self.save_start();
         let p = &mut self.particles;
@@ -496,7 +510,7 @@ impl Simulation {
             p.rho[i] += 0.5 * dt * r.drho;
         }
         let mut rates = std::mem::take(&mut self.rates);
-        let power = self.evaluate(self.t + 0.5 * dt, &mut rates);
+        let power = self.evaluate(self.t + 0.5 * dt, &mut rates, true);
         self.rates = rates;
         let p = &mut self.particles;
         let s = &self.saved;

@@ -16,9 +16,15 @@
 //! error p_i Σ_j V_j ∇_i W_ij pushes a particle away from crowded neighbours. The full
 //! correction removes that too, and a tank at rest then keeps a residual speed of
 //! 0.024 √(g h) after 5 s (against 0.0035 uncorrected, and a target of 0.01). The
-//! `physics.kernel_correction` strength s mixes B = I + s (A⁻¹ − I): the modern preset's
-//! s = 0.75 keeps the tank at rest at 0.0076 √(g h) and loses 2.48 % of the height per
-//! wavelength (s = 0.5: 0.0032 √(g h) and 2.62 %).
+//! `physics.kernel_correction` strength s mixes B = I + s (A⁻¹ − I): s = 0.75 keeps the tank at
+//! rest at 0.0076 √(g h) and loses 2.48 % of the height per wavelength (s = 0.5: 0.0032 √(g h)
+//! and 2.62 %). It is off in both presets: at kh = 0.5 (Ursell number 25) s = 0.75 raises the
+//! first gauge's height from +3.5 % to +6.9 % of Eq. (15) (docs/validation.md).
+//!
+//! The pair loop sums A_i as it goes, and the next evaluation uses it: B is one step old, when
+//! the particles have moved by a small fraction of dp, which saves a second pass over the
+//! neighbours (the cost is +19 % instead of +53 % of instructions; on flap kh = 1 at 2·dp the
+//! decay is 2.56 against 2.48 %/λ with a pass of its own). The first evaluation has its own pass.
 
 /// The identity (xx, xy, yy).
 pub const IDENTITY: [f64; 3] = [1.0, 0.0, 1.0];

@@ -25,6 +25,9 @@ pub struct Rate {
     pub drho: f64,
     /// Moment this particle exerts on the flap about the hinge, N·m per m, + in the +angle sense.
     pub flap_moment: f64,
+    /// The kernel moment matrix A_i of this evaluation's neighbours, summed only with kernel
+    /// gradient correction: the next evaluation's B_i (see [`kernel_correction`](super::kernel_correction)).
+    pub moment: Moment,
 }
 
 /// A fluid neighbour's data, packed in cell order so the pair loop reads it contiguously.
@@ -116,7 +119,8 @@ pub fn diffusion_gradients<K: Kernel>(
 
 /// The kernel gradient correction B_i of every fluid particle, from its fluid and wall
 /// neighbours (see [`kernel_correction`](super::kernel_correction)), by particle index into
-/// `out` and written into the packed neighbours for the pair loop.
+/// `out` and written into the packed neighbours for the pair loop. A pass of its own, for a
+/// state with no previous evaluation; after that the pair loop sums A_i as it goes.
 pub fn correction_matrices<K: Kernel>(
     kernel: &K,
     grid: &CellGrid,
@@ -157,8 +161,13 @@ pub fn correction_matrices<K: Kernel>(
             a.correction(strength)
         })
         .collect_into_vec(out);
+    scatter_correction(packed, out);
+}
+
+/// Write each particle's B (by particle index) into its packed neighbour record.
+pub fn scatter_correction(packed: &mut [Neighbour], correction: &[[f64; 3]]) {
     packed.par_iter_mut().for_each(|nj| {
-        nj.b = out[nj.index as usize];
+        nj.b = correction[nj.index as usize];
     });
 }
 
@@ -245,6 +254,7 @@ pub fn fluid_rates<K: Kernel>(
                         }
                     };
                     if corrected {
+                        r.moment.add(m_j / rho_j, rij, f);
                         let (a_i, a_j) = (apply(b_i, grad), apply(nj.b, grad));
                         let (c_i, c_j) = (m_j * p_over_rho2[i], m_j * nj.p_over_rho2);
                         let c_v = m_j * pi_ij;
@@ -302,6 +312,9 @@ fn wall_particle_terms<K: Kernel>(
         let raw = (rij.0 * f, rij.1 * f);
         let vij = (p.vx[i] - w.vx[j], p.vy[i] - w.vy[j]);
         r.drho += continuity(m_w, vij, raw);
+        if !own.correction.is_empty() {
+            r.moment.add(m_w / w.rho[j], rij, f);
+        }
         // The pressure term with the fluid particle's correction (the identity without it).
         let grad = apply(b_i, raw);
         let c = pressure_coefficient(m_w, p_over_rho2_i, w.p[j] / (w.rho[j] * w.rho[j]), 0.0);
