@@ -584,3 +584,49 @@ impl Simulation {
         self.particles.rho.iter().fold(0.0, |m: f64, &r| m.max(r)) / self.eos.rho0
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The correction the pair loop hands on (B from the moments it summed) is the one a pass
+    /// of its own computes at the same positions, also after the particles were put back in
+    /// cell order. (Not bit for bit: the leapfrog's evaluation saw the predicted densities in
+    /// the volumes m/ρ, the pass sees the corrected ones.)
+    #[test]
+    fn handed_on_correction_equals_a_fresh_pass() {
+        let case = Case::from_json_with_sets(
+            include_str!("../cases/quickstart.json"),
+            &[
+                "physics.kernel_correction=0.75".into(),
+                "resolution.dp=0.025".into(),
+            ],
+        )
+        .unwrap();
+        let mut sim = Simulation::new(&case);
+        for _ in 0..(REORDER_EVERY + 3) {
+            let dt = sim.stable_dt();
+            sim.advance(dt).unwrap();
+        }
+        let handed_on = sim.correction.clone();
+        assert_eq!(handed_on.len(), sim.particles.len());
+        assert!(handed_on.iter().any(|b| (b[0] - 1.0).abs() > 1e-3));
+        // A fresh pass at the current positions (the leapfrog's last evaluation was here).
+        sim.grid.bin(&sim.particles.x, &sim.particles.y);
+        let walls = sim.wall_particles.as_ref().map(|(w, g)| (w, g));
+        let mut fresh = Vec::new();
+        let (grid, p, packed) = (&sim.grid, &sim.particles, &mut sim.packed);
+        pack(grid, p, &sim.p_over_rho2, &sim.diffused, packed);
+        with_kernel!(sim.kernel, |k| correction_matrices(
+            &k, grid, packed, p, walls, 0.75, &mut fresh
+        ));
+        let worst = handed_on
+            .iter()
+            .zip(&fresh)
+            .flat_map(|(a, b)| a.iter().zip(b).map(|(x, y)| (x - y).abs()))
+            .fold(0.0, f64::max);
+        // The densities differ by dt·Dρ/ρ ~ 1e-5; neighbouring particles' B differ by 1e-3 to
+        // 0.05, so a particle paired with another's B would show.
+        assert!(worst < 1e-4, "largest difference {worst:e}");
+    }
+}
