@@ -187,7 +187,7 @@ def main():
         return
     subprocess.check_call(["cargo", "build", "--release", "--quiet", "--workspace", "--bins"], cwd=ROOT)
     vdir = os.path.join(ROOT, "cases", "validation")
-    names = sorted(f[:-5] for f in os.listdir(vdir) if f.endswith(".json"))
+    names = sorted(f[:-5] for f in os.listdir(vdir) if f.endswith(".json") and f != "ci_bounds.json")
     if args.cases:
         names = [n for n in names if n in args.cases]
     results = previous
