@@ -81,6 +81,29 @@ pub fn pack(
         .collect_into_vec(out);
 }
 
+/// Call `f(neighbour, r_ij, r_ij²)` for every other fluid particle within the kernel support of
+/// particle i (support² = `support2`), in the packed (cell) order.
+#[inline]
+fn for_each_fluid_neighbour(
+    grid: &CellGrid,
+    packed: &[Neighbour],
+    p: &Particles,
+    i: usize,
+    support2: f64,
+    mut f: impl FnMut(&Neighbour, (f64, f64), f64),
+) {
+    let (xi, yi) = (p.x[i], p.y[i]);
+    grid.for_each_range_near(xi, yi, |a, b| {
+        for nj in &packed[a..b] {
+            let rij = (xi - nj.x, yi - nj.y);
+            let r2 = rij.0 * rij.0 + rij.1 * rij.1;
+            if r2 < support2 && nj.index as usize != i && r2 > 0.0 {
+                f(nj, rij, r2);
+            }
+        }
+    });
+}
+
 /// The renormalised gradient ∇ψ^L of every fluid particle (Antuono et al. 2010), by particle
 /// index into `out`, and written into the packed neighbours for the pair loop.
 pub fn diffusion_gradients<K: Kernel>(
@@ -96,18 +119,10 @@ pub fn diffusion_gradients<K: Kernel>(
     (0..p.len())
         .into_par_iter()
         .map(|i| {
-            let (xi, yi) = (p.x[i], p.y[i]);
             let mut sums = GradientSums::default();
-            grid.for_each_range_near(xi, yi, |a, b| {
-                for nj in &near[a..b] {
-                    let rij = (xi - nj.x, yi - nj.y);
-                    let r2 = rij.0 * rij.0 + rij.1 * rij.1;
-                    if r2 >= support2 || nj.index as usize == i || r2 == 0.0 {
-                        continue;
-                    }
-                    let f = kernel.grad_factor(r2.sqrt());
-                    sums.add(nj.mass / nj.rho, rij, f, nj.diffused - diffused[i]);
-                }
+            for_each_fluid_neighbour(grid, near, p, i, support2, |nj, rij, r2| {
+                let f = kernel.grad_factor(r2.sqrt());
+                sums.add(nj.mass / nj.rho, rij, f, nj.diffused - diffused[i]);
             });
             sums.gradient()
         })
@@ -140,14 +155,8 @@ pub fn correction_matrices<K: Kernel>(
             let mut add = |vol: f64, rij: (f64, f64), r2: f64| {
                 a.add(vol, rij, kernel.grad_factor(r2.sqrt()));
             };
-            grid.for_each_range_near(xi, yi, |lo, hi| {
-                for nj in &near[lo..hi] {
-                    let rij = (xi - nj.x, yi - nj.y);
-                    let r2 = rij.0 * rij.0 + rij.1 * rij.1;
-                    if r2 < support2 && nj.index as usize != i && r2 > 0.0 {
-                        add(nj.mass / nj.rho, rij, r2);
-                    }
-                }
+            for_each_fluid_neighbour(grid, near, p, i, support2, |nj, rij, r2| {
+                add(nj.mass / nj.rho, rij, r2);
             });
             if let Some((w, wgrid)) = walls {
                 wgrid.for_each_near(xi, yi, |j| {
