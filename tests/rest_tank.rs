@@ -4,10 +4,19 @@
 use wavetank::case::Case;
 use wavetank::simulation::Simulation;
 
+/// The rest tank with `scheme=…` (a preset name) followed by any further `--set` overrides.
 fn rest_case(scheme: &str) -> Case {
     let text =
         std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/cases/rest.json")).unwrap();
-    Case::from_json_with_sets(&text, &[format!("scheme={scheme}")]).unwrap()
+    let mut sets = vec![];
+    for (k, part) in scheme.split(' ').enumerate() {
+        sets.push(if k == 0 {
+            format!("scheme={part}")
+        } else {
+            part.to_string()
+        });
+    }
+    Case::from_json_with_sets(&text, &sets).unwrap()
 }
 
 fn run_to(sim: &mut Simulation, t_end: f64) {
@@ -99,6 +108,22 @@ fn modern_scheme_tank_stays_at_rest() {
         "modern: bed pressure off by {:.2} %",
         bed * 100.0
     );
+}
+
+/// The options of the modern preset that touch the pressure must keep the tank at rest too.
+#[test]
+fn modern_options_keep_the_tank_at_rest() {
+    for options in [
+        "modern physics.kernel_correction=0.75",
+        "modern physics.density_diffusion.kind=antuono",
+    ] {
+        let bed = check_rest(options);
+        assert!(
+            bed.abs() < 0.05,
+            "{options}: bed pressure off by {:.2} %",
+            bed * 100.0
+        );
+    }
 }
 
 #[test]
