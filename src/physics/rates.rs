@@ -7,7 +7,7 @@ use rayon::prelude::*;
 use super::continuity::continuity;
 use super::density_diffusion::{DensityDiffusion, GradientSums};
 use super::kernel_correction::{apply, Moment, IDENTITY};
-use super::momentum::pressure_coefficient;
+use super::momentum::{corrected_pressure_acceleration, pressure_coefficient};
 use super::penalty::Penalty;
 use super::viscosity::ViscousTerm;
 use crate::boundary::WallParticles;
@@ -104,6 +104,25 @@ fn for_each_fluid_neighbour(
     });
 }
 
+/// Call `f(j, r_ij, r_ij²)` for every wall particle j within the kernel support of the point
+/// (xi, yi) (support² = `support2`).
+#[inline]
+fn for_each_wall_neighbour(
+    w: &WallParticles,
+    wgrid: &CellGrid,
+    (xi, yi): (f64, f64),
+    support2: f64,
+    mut f: impl FnMut(usize, (f64, f64), f64),
+) {
+    wgrid.for_each_near(xi, yi, |j| {
+        let rij = (xi - w.x[j], yi - w.y[j]);
+        let r2 = rij.0 * rij.0 + rij.1 * rij.1;
+        if r2 < support2 && r2 > 0.0 {
+            f(j, rij, r2);
+        }
+    });
+}
+
 /// The renormalised gradient ∇ψ^L of every fluid particle (Antuono et al. 2010), by particle
 /// index into `out`, and written into the packed neighbours for the pair loop.
 pub fn diffusion_gradients<K: Kernel>(
@@ -159,12 +178,8 @@ pub fn correction_matrices<K: Kernel>(
                 add(nj.mass / nj.rho, rij, r2);
             });
             if let Some((w, wgrid)) = walls {
-                wgrid.for_each_near(xi, yi, |j| {
-                    let rij = (xi - w.x[j], yi - w.y[j]);
-                    let r2 = rij.0 * rij.0 + rij.1 * rij.1;
-                    if r2 < support2 && r2 > 0.0 {
-                        add(w.mass / w.rho[j], rij, r2);
-                    }
+                for_each_wall_neighbour(w, wgrid, (xi, yi), support2, |j, rij, r2| {
+                    add(w.mass / w.rho[j], rij, r2);
                 });
             }
             a.correction(strength)
@@ -235,45 +250,37 @@ pub fn fluid_rates<K: Kernel>(
             let corrected = !own.correction.is_empty();
             let mut r = Rate::default();
             let (mut visc_x, mut visc_y) = (0.0, 0.0);
-            grid.for_each_range_near(xi, yi, |a, b| {
-                for nj in &packed[a..b] {
-                    let rij = (xi - nj.x, yi - nj.y);
-                    let r2 = rij.0 * rij.0 + rij.1 * rij.1;
-                    if r2 >= support2 || nj.index as usize == i || r2 == 0.0 {
-                        continue;
+            for_each_fluid_neighbour(grid, packed, p, i, support2, |nj, rij, r2| {
+                let f = terms.kernel.grad_factor(r2.sqrt());
+                let grad = (rij.0 * f, rij.1 * f);
+                let vij = (vxi - nj.vx, vyi - nj.vy);
+                let (m_j, rho_j) = (nj.mass, nj.rho);
+                r.drho += continuity(m_j, vij, grad);
+                if terms.diffusion.is_active() {
+                    let psi = (diffused[i], nj.diffused);
+                    let grad_sum = (grad_i.0 + nj.grad_x, grad_i.1 + nj.grad_y);
+                    let vol_j = m_j / rho_j;
+                    r.drho += terms.diffusion.term(psi, grad_sum, rij, r2 * f, r2, vol_j);
+                }
+                let pi_ij = match terms.viscosity {
+                    ViscousTerm::Artificial(av) => av.pi(rij, vij, r2, rho_i, rho_j),
+                    ViscousTerm::Laminar(lv) => {
+                        let c = lv.coefficient(m_j, r2 * f, r2, rho_i, rho_j);
+                        visc_x += c * vij.0;
+                        visc_y += c * vij.1;
+                        0.0
                     }
-                    let f = terms.kernel.grad_factor(r2.sqrt());
-                    let grad = (rij.0 * f, rij.1 * f);
-                    let vij = (vxi - nj.vx, vyi - nj.vy);
-                    let (m_j, rho_j) = (nj.mass, nj.rho);
-                    r.drho += continuity(m_j, vij, grad);
-                    if terms.diffusion.is_active() {
-                        let psi = (diffused[i], nj.diffused);
-                        let grad_sum = (grad_i.0 + nj.grad_x, grad_i.1 + nj.grad_y);
-                        let vol_j = m_j / rho_j;
-                        r.drho += terms.diffusion.term(psi, grad_sum, rij, r2 * f, r2, vol_j);
-                    }
-                    let pi_ij = match terms.viscosity {
-                        ViscousTerm::Artificial(av) => av.pi(rij, vij, r2, rho_i, rho_j),
-                        ViscousTerm::Laminar(lv) => {
-                            let c = lv.coefficient(m_j, r2 * f, r2, rho_i, rho_j);
-                            visc_x += c * vij.0;
-                            visc_y += c * vij.1;
-                            0.0
-                        }
-                    };
-                    if corrected {
-                        r.moment.add(m_j / rho_j, rij, f);
-                        let (a_i, a_j) = (apply(b_i, grad), apply(nj.b, grad));
-                        let (c_i, c_j) = (m_j * p_over_rho2[i], m_j * nj.p_over_rho2);
-                        let c_v = m_j * pi_ij;
-                        r.ax -= c_i * a_i.0 + c_j * a_j.0 + c_v * grad.0;
-                        r.ay -= c_i * a_i.1 + c_j * a_j.1 + c_v * grad.1;
-                    } else {
-                        let c = pressure_coefficient(m_j, p_over_rho2[i], nj.p_over_rho2, pi_ij);
-                        r.ax -= c * grad.0;
-                        r.ay -= c * grad.1;
-                    }
+                };
+                if corrected {
+                    r.moment.add(m_j / rho_j, rij, f);
+                    let (b, por2) = ((b_i, nj.b), (p_over_rho2[i], nj.p_over_rho2));
+                    let a = corrected_pressure_acceleration(m_j, por2, pi_ij, b, grad);
+                    r.ax -= a.0;
+                    r.ay -= a.1;
+                } else {
+                    let c = pressure_coefficient(m_j, p_over_rho2[i], nj.p_over_rho2, pi_ij);
+                    r.ax -= c * grad.0;
+                    r.ay -= c * grad.1;
                 }
             });
             r.ax += visc_x;
@@ -311,12 +318,7 @@ fn wall_particle_terms<K: Kernel>(
     let support2 = kernel.support().powi(2);
     let (xi, yi) = (p.x[i], p.y[i]);
     let m_w = w.mass;
-    wgrid.for_each_near(xi, yi, |j| {
-        let rij = (xi - w.x[j], yi - w.y[j]);
-        let r2 = rij.0 * rij.0 + rij.1 * rij.1;
-        if r2 >= support2 || r2 == 0.0 {
-            return;
-        }
+    for_each_wall_neighbour(w, wgrid, (xi, yi), support2, |j, rij, r2| {
         let f = kernel.grad_factor(r2.sqrt());
         let raw = (rij.0 * f, rij.1 * f);
         let vij = (p.vx[i] - w.vx[j], p.vy[i] - w.vy[j]);
