@@ -74,8 +74,8 @@ impl DensityDiffusion {
         self.is_active() && self.kind == DensityDiffusionKind::Antuono
     }
 
-    /// One neighbour's contribution to Dρ_i/Dt; `grad_sum` is ∇ψ_i^L + ∇ψ_j^L (zero for the
-    /// forms without it).
+    /// One neighbour's contribution to Dρ_i/Dt; `grad_sum` is ∇ψ_i^L + ∇ψ_j^L, used by the
+    /// Antuono form only.
     #[inline]
     pub fn term(
         &self,
@@ -86,8 +86,12 @@ impl DensityDiffusion {
         r2: f64,
         vol_j: f64,
     ) -> f64 {
-        let linear = 0.5 * (grad_sum.0 * rij.0 + grad_sum.1 * rij.1);
-        self.coefficient * (psi.0 - psi.1 - linear) * r_dot_grad / (r2 + self.eta2) * vol_j
+        let difference = if self.kind == DensityDiffusionKind::Antuono {
+            psi.0 - psi.1 - 0.5 * (grad_sum.0 * rij.0 + grad_sum.1 * rij.1)
+        } else {
+            psi.0 - psi.1
+        };
+        self.coefficient * difference * r_dot_grad / (r2 + self.eta2) * vol_j
     }
 }
 

@@ -314,6 +314,7 @@ fn wall_particle_terms<K: Kernel>(
     r: &mut Rate,
 ) {
     let p_over_rho2_i = own.p_over_rho2[i];
+    let corrected = !own.correction.is_empty();
     let b_i = own.correction.get(i).copied().unwrap_or(IDENTITY);
     let support2 = kernel.support().powi(2);
     let (xi, yi) = (p.x[i], p.y[i]);
@@ -323,11 +324,13 @@ fn wall_particle_terms<K: Kernel>(
         let raw = (rij.0 * f, rij.1 * f);
         let vij = (p.vx[i] - w.vx[j], p.vy[i] - w.vy[j]);
         r.drho += continuity(m_w, vij, raw);
-        if !own.correction.is_empty() {
+        // The pressure term with the fluid particle's correction, when there is one.
+        let grad = if corrected {
             r.moment.add(m_w / w.rho[j], rij, f);
-        }
-        // The pressure term with the fluid particle's correction (the identity without it).
-        let grad = apply(b_i, raw);
+            apply(b_i, raw)
+        } else {
+            raw
+        };
         let c = pressure_coefficient(m_w, p_over_rho2_i, w.p[j] / (w.rho[j] * w.rho[j]), 0.0);
         r.ax -= c * grad.0;
         r.ay -= c * grad.1;
