@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
 use crate::error::{CaseError, FieldError};
+use crate::theory::STANDARD_GRAVITY;
 
 /// A fully resolved case: every preset value filled in.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -226,7 +227,7 @@ impl Physics {
             rho0: 1000.0,
             gamma: 7.0,
             sound_speed: 14.0,
-            gravity: 9.81,
+            gravity: STANDARD_GRAVITY,
             viscosity: Viscosity::Artificial {
                 alpha: 0.03,
                 beta: 0.0,
@@ -245,7 +246,7 @@ impl Physics {
 
     /// The accurate default. `sound_speed` follows the depth: 10 √(g h).
     pub fn modern(water_depth: f64) -> Self {
-        let gravity = 9.81;
+        let gravity = STANDARD_GRAVITY;
         Physics {
             kernel: KernelName::WendlandC2,
             h_over_dp: 1.5,

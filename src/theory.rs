@@ -5,6 +5,10 @@ use std::f64::consts::PI;
 
 use crate::case::Case;
 
+/// Standard gravity, m/s², the default of `physics.gravity` in every preset (and what a reader
+/// assumes for a log whose case does not state it). Rounded as the seed paper uses it.
+pub const STANDARD_GRAVITY: f64 = 9.81;
+
 /// Martin & Moyce (1952), Phil. Trans. R. Soc. A 244, 312–324: the measured surge front of a
 /// dam break with a column a wide and 2a high, as (T, Z) with T = t √(2g/a) and Z = x/a.
 pub const MARTIN_MOYCE: [(f64, f64); 8] = [

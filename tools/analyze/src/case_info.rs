@@ -7,7 +7,7 @@
 
 use serde_json::Value;
 use wavetank::case::Case;
-use wavetank::theory::WaveTheory;
+use wavetank::theory::{self, WaveTheory};
 
 use crate::log_reader::Log;
 
@@ -96,7 +96,7 @@ impl CaseInfo {
                     scheme: json.get("scheme").and_then(Value::as_str).map(String::from),
                     depth: num("/tank/water_depth"),
                     water_length: num("/tank/water_length"),
-                    gravity: num("/physics/gravity").unwrap_or(9.81),
+                    gravity: num("/physics/gravity").unwrap_or(theory::STANDARD_GRAVITY),
                     length: num("/tank/length"),
                     beach_toe: num("/tank/beach/toe"),
                     absorber_start: num("/tank/absorber/start"),
