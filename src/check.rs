@@ -6,8 +6,10 @@ use std::time::Instant;
 
 use crate::case::{Boundary, Case};
 use crate::physics::rates::{Neighbour, Rate};
+use crate::physics::wall_particles::WallParticles;
 use crate::simulation::Simulation;
 use crate::theory::WaveTheory;
+use crate::wavemaker::flap_lean;
 
 /// Bytes per particle of a `/particles` snapshot before compression (base64 of 36 bytes).
 const SNAPSHOT_BYTES_PER_PARTICLE: f64 = 48.0;
@@ -198,7 +200,7 @@ impl Resources {
             fluid = nx * (depth / dp).round();
         }
         let support = 2.0 * case.physics.smoothing_length(dp);
-        let layers = (support / dp - 1e-9).ceil();
+        let layers = WallParticles::layers(support, dp) as f64;
         let (len, top) = (case.tank.length, case.tank.height);
         let walls = match case.physics.boundary {
             Boundary::Penalty { .. } => 0.0,
@@ -211,10 +213,7 @@ impl Resources {
                 layers * (len + 2.0 * band + (top + band) + beach + top) / dp
             }
         };
-        let lean = case
-            .wavemaker
-            .map_or(0.0, |w| w.amplitude / depth.max(1e-300))
-            * top;
+        let lean = flap_lean(case.wavemaker.as_ref(), depth, top);
         let cells = ((len + lean + 2.0 * support) / support).ceil()
             * ((top + 2.0 * support) / support).ceil();
         let grids = if walls > 0.0 { 2.0 } else { 1.0 };

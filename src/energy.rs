@@ -5,10 +5,10 @@
 //! one) and by density diffusion (not strictly dissipative), so flap_work − Δtotal is the
 //! energy dissipated, and a clearly negative value flags a scheme that creates energy.
 
-use crate::eos::Tait;
 use crate::geometry::TankWalls;
-use crate::messages::Energy;
+use crate::log::messages::Energy;
 use crate::particles::Particles;
+use crate::physics::eos::Tait;
 use crate::physics::penalty::Penalty;
 
 /// Energy terms of the current state, each summed in particle-id order so the sums are

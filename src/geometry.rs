@@ -5,8 +5,8 @@
 //! pointing into the water. The penalty boundary of Algorithm 1 needs only that.
 
 use crate::case::Case;
-use crate::eos::Tait;
 use crate::particles::Particles;
+use crate::physics::eos::Tait;
 use crate::wavemaker::FlapState;
 
 /// Which part of the tank a wall is; the flap moves, the others are fixed.

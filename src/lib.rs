@@ -5,18 +5,14 @@
 //! chosen scheme; [`run`] samples gauges, surface, flap, energy and snapshots into one MCAP log
 //! ([`log_writer`]) whose message types live in [`messages`].
 
-pub mod absorber;
-pub mod boundary;
 pub mod case;
 pub mod check;
 pub mod cli;
 pub mod energy;
-pub mod eos;
 pub mod error;
 pub mod geometry;
-pub mod kernel;
-pub mod log_writer;
-pub mod messages;
+pub mod integrator;
+pub mod log;
 pub mod neighbours;
 pub mod particles;
 pub mod physics;
@@ -26,3 +22,9 @@ pub mod surface;
 pub mod theory;
 pub mod utc;
 pub mod wavemaker;
+
+// Paths from before the log format and the pair loop's parts had folders of their own, which
+// the analyzer, the tests and users' programs import.
+pub use log::messages;
+pub use log::writer as log_writer;
+pub use physics::{absorber, eos, kernel};

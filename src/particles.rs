@@ -1,5 +1,12 @@
 //! Fluid particle state as a structure of arrays, reordered by neighbour-search cell every
-//! few steps (wall particles live in [`crate::boundary`]).
+//! few steps (wall particles live in [`crate::physics::wall_particles`]).
+
+/// A fluid particle's `kind`, as the log's `/particles` cloud stores it.
+pub const KIND_FLUID: u8 = 0;
+/// A wall particle of the fixed walls (bed, end wall, beach).
+pub const KIND_BOUNDARY: u8 = 1;
+/// A wall particle moving with the flap.
+pub const KIND_FLAP: u8 = 2;
 
 /// Positions, velocities, densities and masses, one array per quantity.
 #[derive(Debug, Clone, Default)]
@@ -21,6 +28,16 @@ impl Particles {
 
     pub fn is_empty(&self) -> bool {
         self.x.is_empty()
+    }
+
+    /// Largest particle speed, m/s.
+    pub fn max_speed(&self) -> f64 {
+        self.vx
+            .iter()
+            .zip(&self.vy)
+            .map(|(a, b)| a * a + b * b)
+            .fold(0.0, f64::max)
+            .sqrt()
     }
 
     pub fn push(&mut self, x: f64, y: f64, rho: f64, mass: f64) {

@@ -13,7 +13,6 @@ use crate::energy;
 use crate::log_writer::{LogError, LogWriter, RunInfo, RunStatus};
 use crate::messages::{self, particle_layout, Pose, Time};
 use crate::simulation::{Instability, Simulation};
-use crate::surface::SurfaceProbe;
 
 /// How a run ended.
 #[derive(Debug, Clone, PartialEq)]
@@ -348,20 +347,6 @@ impl Sampler {
         Ok(())
     }
 
-    fn probe<'a>(sim: &'a mut Simulation) -> SurfaceProbe<'a, crate::simulation::KernelChoice> {
-        let kernel = sim.kernel;
-        let step = sim.case.resolution.dp / 3.0;
-        let depth = sim.case.tank.water_depth;
-        let (grid, particles) = sim.neighbours();
-        SurfaceProbe {
-            kernel,
-            grid,
-            particles,
-            step,
-            depth,
-        }
-    }
-
     fn gauges<W: Write + Seek>(
         &mut self,
         sim: &mut Simulation,
@@ -369,7 +354,7 @@ impl Sampler {
     ) -> Result<(), LogError> {
         let t = sim.t;
         let points: Vec<(f64, f64)> = self.gauges.iter().map(|g| (g.1, g.2)).collect();
-        let eta = Self::probe(sim).elevations(&points);
+        let eta = sim.surface_probe().elevations(&points);
         for ((topic, _, _), eta) in self.gauges.iter().zip(eta) {
             log.write(topic, t, &messages::Gauge { t, eta })?;
         }
@@ -383,7 +368,7 @@ impl Sampler {
         log: &mut LogWriter<W>,
     ) -> Result<(), LogError> {
         let t = sim.t;
-        let eta = Self::probe(sim).elevations(&self.surface_x);
+        let eta = sim.surface_probe().elevations(&self.surface_x);
         let msg = messages::Surface {
             t,
             x0: self.surface_x.first().map_or(0.0, |p| p.0),

@@ -1,17 +1,20 @@
-//! The solver state and its time stepping: the case's scheme resolved into physics terms, the
-//! particles, and the integrators (DESIGN.md §2 `integrator`).
+//! The solver state: the case's scheme resolved into physics terms, the particles, and the
+//! evaluation of their rates, which the [`crate::integrator`] advances step by step.
 
 use rayon::prelude::*;
 
-use crate::absorber::Absorber;
-use crate::boundary::WallParticles;
-use crate::case::{Boundary, Case, IntegratorName, KernelName, Viscosity};
-use crate::eos::Tait;
+use crate::case::{Boundary, Case, KernelName, Viscosity};
 use crate::geometry::{initial_particles, Tank, TankWalls};
-use crate::kernel::{CubicSpline, Kernel, WendlandC2};
+pub use crate::integrator::Instability;
+use crate::integrator::{Integrator, StabilityLimits, System};
 use crate::neighbours::CellGrid;
 use crate::particles::Particles;
+use crate::physics::absorber::Absorber;
 use crate::physics::density_diffusion::DensityDiffusion;
+use crate::physics::eos::Tait;
+/// The kernel choice, under the path the run loop used before the kernels moved to `physics`.
+pub use crate::physics::kernel::KernelChoice;
+use crate::physics::kernel::{with_kernel, CubicSpline, Kernel, WendlandC2};
 use crate::physics::kernel_correction::Moment;
 use crate::physics::penalty::Penalty;
 use crate::physics::rates::{
@@ -19,83 +22,12 @@ use crate::physics::rates::{
     WallTerm,
 };
 use crate::physics::viscosity::{ArtificialViscosity, LaminarViscosity, ViscousTerm};
-use crate::wavemaker::{Flap, FlapState};
+use crate::physics::wall_particles::WallParticles;
+use crate::surface::SurfaceProbe;
+use crate::wavemaker::{flap_lean, Flap, FlapState};
 
-/// The kernel chosen by the case. The pair loop is monomorphised per kernel; this enum only
-/// dispatches once per evaluation (and per sample for gauges).
-#[derive(Debug, Clone, Copy)]
-pub enum KernelChoice {
-    CubicSpline(CubicSpline),
-    WendlandC2(WendlandC2),
-}
-
-impl Kernel for KernelChoice {
-    fn w(&self, r: f64) -> f64 {
-        match self {
-            KernelChoice::CubicSpline(k) => k.w(r),
-            KernelChoice::WendlandC2(k) => k.w(r),
-        }
-    }
-    fn grad_factor(&self, r: f64) -> f64 {
-        match self {
-            KernelChoice::CubicSpline(k) => k.grad_factor(r),
-            KernelChoice::WendlandC2(k) => k.grad_factor(r),
-        }
-    }
-    fn support(&self) -> f64 {
-        match self {
-            KernelChoice::CubicSpline(k) => k.support(),
-            KernelChoice::WendlandC2(k) => k.support(),
-        }
-    }
-}
-
-/// Run `$body` with `$k` bound to the concrete kernel of a [`KernelChoice`], so the code in
-/// it is monomorphised per kernel.
-macro_rules! with_kernel {
-    ($choice:expr, |$k:ident| $body:expr) => {
-        match $choice {
-            KernelChoice::CubicSpline($k) => $body,
-            KernelChoice::WendlandC2($k) => $body,
-        }
-    };
-}
-
-/// Why a run cannot go on.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Instability {
-    pub step: u64,
-    pub t: f64,
-    /// The particle's stable id.
-    pub particle: u32,
-    pub cause: String,
-}
-
-impl std::fmt::Display for Instability {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(
-            f,
-            "unstable at step {}, t = {:.6} s, particle {}: {}",
-            self.step, self.t, self.particle, self.cause
-        )
-    }
-}
-
-/// Densities outside this band of ρ0 mean the weakly compressible model has broken down.
-const DENSITY_BAND: (f64, f64) = (0.7, 1.3);
-/// A time step below this fraction of the first one has collapsed.
-const DT_COLLAPSE: f64 = 1e-4;
 /// Particles are put back in cell order every this many steps (memory locality only).
 const REORDER_EVERY: u64 = 16;
-
-/// Copies of the state at the start of a step, for the integrators.
-#[derive(Debug, Default)]
-struct Saved {
-    vx: Vec<f64>,
-    vy: Vec<f64>,
-    rho: Vec<f64>,
-    drho: Vec<f64>,
-}
 
 /// A running simulation.
 pub struct Simulation {
@@ -137,12 +69,11 @@ pub struct Simulation {
     /// The kernel moment matrices A_i the pair loop summed (empty without the correction).
     moments: Vec<Moment>,
     packed: Vec<Neighbour>,
-    saved: Saved,
+    integrator: Integrator,
     scratch: Vec<f64>,
     /// Flap power at the last evaluation, W per m.
     last_power: f64,
-    /// Time-step limits that do not depend on the state (penalty spring, viscosity), s.
-    dt_fixed: f64,
+    limits: StabilityLimits,
     first_dt: Option<f64>,
 }
 
@@ -158,10 +89,11 @@ impl Simulation {
             KernelName::WendlandC2 => KernelChoice::WendlandC2(WendlandC2::new(h)),
         };
         let support = kernel.support();
-        let lean = case
-            .wavemaker
-            .map_or(0.0, |w| w.amplitude / case.tank.water_depth)
-            * case.tank.height;
+        let lean = flap_lean(
+            case.wavemaker.as_ref(),
+            case.tank.water_depth,
+            case.tank.height,
+        );
         let new_grid = || {
             CellGrid::new(
                 -lean - support,
@@ -184,9 +116,7 @@ impl Simulation {
                 (Some(penalty), None)
             }
             Boundary::Adami | Boundary::Mdbc => {
-                // Enough layers to fill the kernel support behind every wall.
-                let layers = (support / dp - 1e-9).ceil() as usize;
-                let w = WallParticles::new(case, layers, &eos);
+                let w = WallParticles::new(case, WallParticles::layers(support, dp), &eos);
                 (None, Some((w, new_grid())))
             }
         };
@@ -249,10 +179,17 @@ impl Simulation {
             correction: Vec::new(),
             moments: Vec::new(),
             packed: Vec::new(),
-            saved: Saved::default(),
+            integrator: Integrator::new(ph.integrator),
             scratch: Vec::new(),
             last_power: 0.0,
-            dt_fixed,
+            limits: StabilityLimits {
+                h,
+                c0: eos.c0,
+                cfl: ph.cfl,
+                dt_fixed,
+                rho0: eos.rho0,
+                tank_height: case.tank.height,
+            },
             first_dt: None,
         };
         let mut rates = Vec::new();
@@ -300,6 +237,22 @@ impl Simulation {
             self.grid_current = true;
         }
         (&self.grid, &self.particles)
+    }
+
+    /// The free-surface probe on the current particles (gauges and `/surface`): it scans
+    /// at a third of dp.
+    pub fn surface_probe(&mut self) -> SurfaceProbe<'_, KernelChoice> {
+        let kernel = self.kernel;
+        let step = self.case.resolution.dp / 3.0;
+        let depth = self.case.tank.water_depth;
+        let (grid, particles) = self.neighbours();
+        SurfaceProbe {
+            kernel,
+            grid,
+            particles,
+            step,
+            depth,
+        }
     }
 
     /// Evaluate every rate at the current particle state and time t into `out`; returns the
@@ -394,25 +347,15 @@ impl Simulation {
         -moment * flap.angular_velocity
     }
 
-    /// The time step the current state allows: the acoustic (CFL) and force limits
-    /// (Monaghan 1992), and the fixed limits of the boundary spring and viscosity.
+    /// The time step the current state allows (see [`StabilityLimits::time_step`]).
     pub fn stable_dt(&self) -> f64 {
-        let vmax2 = self
-            .particles
-            .vx
-            .iter()
-            .zip(&self.particles.vy)
-            .map(|(a, b)| a * a + b * b)
-            .fold(0.0, f64::max);
         let amax2 = self
             .rates
             .iter()
             .map(|r| r.ax * r.ax + r.ay * r.ay)
             .fold(0.0, f64::max);
-        let cfl = self.case.physics.cfl;
-        let acoustic = self.h / (self.eos.c0 + vmax2.sqrt());
-        let force = (self.h / amax2.sqrt().max(1e-12)).sqrt();
-        (cfl * acoustic.min(force)).min(self.dt_fixed)
+        self.limits
+            .time_step(self.particles.max_speed(), amax2.sqrt())
     }
 
     /// Advance by dt with the case's integrator; stops at the first sign of instability.
@@ -420,10 +363,16 @@ impl Simulation {
         if self.step.is_multiple_of(REORDER_EVERY) {
             self.reorder();
         }
-        match self.case.physics.integrator {
-            IntegratorName::Leapfrog => self.leapfrog(dt),
-            IntegratorName::Symplectic => self.symplectic(dt),
-        }
+        // The integrator drives `self` as its system, so it and the rates step out of it for
+        // the step (moving them costs no allocation).
+        let mut rates = std::mem::take(&mut self.rates);
+        let fresh = Integrator::new(self.case.physics.integrator);
+        let mut integrator = std::mem::replace(&mut self.integrator, fresh);
+        let work = integrator.step(self, &mut rates, self.last_power, self.t, dt);
+        self.integrator = integrator;
+        self.rates = rates;
+        self.flap_work += work.work;
+        self.last_power = work.power;
         if let Some(a) = &self.absorber {
             a.damp(&mut self.particles, dt);
         }
@@ -435,7 +384,9 @@ impl Simulation {
         // sample time may legitimately shorten a step by any amount.
         let stable = self.stable_dt();
         let first = *self.first_dt.get_or_insert(stable);
-        self.check(stable, first)
+        let walls = self.walls(self.t);
+        self.limits
+            .check(&self.particles, &walls, (self.step, self.t), stable, first)
     }
 
     /// Put the particles (and their current rates) in cell order.
@@ -452,139 +403,26 @@ impl Simulation {
         self.grid_current = false;
     }
 
-    fn save_start(&mut self) {
-        let p = &self.particles;
-        let s = &mut self.saved;
-        s.vx.clone_from(&p.vx);
-        s.vy.clone_from(&p.vy);
-        s.rho.clone_from(&p.rho);
-        s.drho.clear();
-        s.drho.extend(self.rates.iter().map(|r| r.drho));
-    }
-
-    /// Kick-drift-kick velocity Verlet with one evaluation per step (Monaghan 2005 §10):
-    /// v½ = vⁿ + dt/2 aⁿ; xⁿ⁺¹ = xⁿ + dt v½; rates at xⁿ⁺¹ with the predicted v* = vⁿ + dt aⁿ,
-    /// ρ* = ρⁿ + dt Dⁿ; then vⁿ⁺¹ = v½ + dt/2 aⁿ⁺¹ and ρⁿ⁺¹ = ρⁿ + dt/2 (Dⁿ + Dⁿ⁺¹).
-    /// Second order; symplectic for position-only forces.
-    fn leapfrog(&mut self, dt: f64) {
-        self.save_start();
-        let p = &mut self.particles;
-        for (i, r) in self.rates.iter().enumerate() {
-            let vhx = p.vx[i] + 0.5 * dt * r.ax;
-            let vhy = p.vy[i] + 0.5 * dt * r.ay;
-            p.x[i] += dt * vhx;
-            p.y[i] += dt * vhy;
-            self.saved.vx[i] = vhx;
-            self.saved.vy[i] = vhy;
-            p.vx[i] += dt * r.ax;
-            p.vy[i] += dt * r.ay;
-            p.rho[i] += dt * r.drho;
-        }
-        let p0 = self.last_power;
-        let mut rates = std::mem::take(&mut self.rates);
-        let p1 = self.evaluate(self.t + dt, &mut rates, true);
-        self.rates = rates;
-        let p = &mut self.particles;
-        let s = &self.saved;
-        for (i, r) in self.rates.iter().enumerate() {
-            p.vx[i] = s.vx[i] + 0.5 * dt * r.ax;
-            p.vy[i] = s.vy[i] + 0.5 * dt * r.ay;
-            p.rho[i] = s.rho[i] + 0.5 * dt * (s.drho[i] + r.drho);
-        }
-        self.flap_work += 0.5 * dt * (p0 + p1);
-        self.last_power = p1;
-    }
-
-    /// Symplectic position Verlet as in DualSPHysics (Leimkuhler & Matthews 2015; Domínguez
-    /// et al. 2022): rates at n, a half drift and kick to n+½, rates there, then
-    /// vⁿ⁺¹ = vⁿ + dt aⁿ⁺½, xⁿ⁺¹ = xⁿ⁺½ + dt/2 vⁿ⁺¹, ρⁿ⁺¹ = ρⁿ (2 − ε)/(2 + ε) with
-    /// ε = −Dⁿ⁺½/ρⁿ⁺½ dt. Two evaluations per step.
-    fn symplectic(&mut self, dt: f64) {
-        let mut rates = std::mem::take(&mut self.rates);
-        self.evaluate(self.t, &mut rates, true);
-        self.rates = rates;
-        self.save_start();
-        let p = &mut self.particles;
-        for (i, r) in self.rates.iter().enumerate() {
-            p.x[i] += 0.5 * dt * p.vx[i];
-            p.y[i] += 0.5 * dt * p.vy[i];
-            p.vx[i] += 0.5 * dt * r.ax;
-            p.vy[i] += 0.5 * dt * r.ay;
-            p.rho[i] += 0.5 * dt * r.drho;
-        }
-        let mut rates = std::mem::take(&mut self.rates);
-        let power = self.evaluate(self.t + 0.5 * dt, &mut rates, true);
-        self.rates = rates;
-        let p = &mut self.particles;
-        let s = &self.saved;
-        for (i, r) in self.rates.iter().enumerate() {
-            p.vx[i] = s.vx[i] + dt * r.ax;
-            p.vy[i] = s.vy[i] + dt * r.ay;
-            p.x[i] += 0.5 * dt * p.vx[i];
-            p.y[i] += 0.5 * dt * p.vy[i];
-            let eps = -r.drho / p.rho[i] * dt;
-            p.rho[i] = s.rho[i] * (2.0 - eps) / (2.0 + eps);
-        }
-        self.flap_work += dt * power;
-        self.last_power = power;
-    }
-
-    /// Non-finite values, particles out of the tank, densities out of band, a collapsed dt.
-    fn check(&self, dt: f64, first_dt: f64) -> Result<(), Instability> {
-        let p = &self.particles;
-        let fail = |i: usize, cause: String| Instability {
-            step: self.step,
-            t: self.t,
-            particle: p.id.get(i).copied().unwrap_or(0),
-            cause,
-        };
-        if dt < DT_COLLAPSE * first_dt {
-            return Err(fail(0, format!("time step collapsed to {dt:.3e} s")));
-        }
-        let tank = &self.case.tank;
-        let walls = self.walls(self.t);
-        let margin = self.h;
-        let (lo, hi) = DENSITY_BAND;
-        for i in 0..p.len() {
-            let (x, y) = (p.x[i], p.y[i]);
-            let finite = x.is_finite()
-                && y.is_finite()
-                && p.vx[i].is_finite()
-                && p.vy[i].is_finite()
-                && p.rho[i].is_finite();
-            if !finite {
-                return Err(fail(i, "non-finite position, velocity or density".into()));
-            }
-            if y > tank.height || walls.walls.iter().any(|w| w.penetration(x, y) > margin) {
-                return Err(fail(
-                    i,
-                    format!("particle left the tank at ({x:.4}, {y:.4}) m"),
-                ));
-            }
-            let ratio = p.rho[i] / self.eos.rho0;
-            if !(lo..=hi).contains(&ratio) {
-                return Err(fail(
-                    i,
-                    format!("density ratio {ratio:.4} outside [{lo}, {hi}]"),
-                ));
-            }
-        }
-        Ok(())
-    }
-
     /// Largest particle speed, m/s.
     pub fn max_speed(&self) -> f64 {
-        let p = &self.particles;
-        p.vx.iter()
-            .zip(&p.vy)
-            .map(|(a, b)| a * a + b * b)
-            .fold(0.0, f64::max)
-            .sqrt()
+        self.particles.max_speed()
     }
 
     /// Largest ρ/ρ0.
     pub fn max_density_ratio(&self) -> f64 {
         self.particles.rho.iter().fold(0.0, |m: f64, &r| m.max(r)) / self.eos.rho0
+    }
+}
+
+/// The pair loop as the integrator's system: every evaluation it asks for advances the state,
+/// so it hands its kernel moments on as the next correction.
+impl System for Simulation {
+    fn particles(&mut self) -> &mut Particles {
+        &mut self.particles
+    }
+
+    fn evaluate(&mut self, t: f64, out: &mut Vec<Rate>) -> f64 {
+        Simulation::evaluate(self, t, out, true)
     }
 }
 

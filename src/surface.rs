@@ -6,7 +6,7 @@
 
 use rayon::prelude::*;
 
-use crate::kernel::Kernel;
+use crate::physics::kernel::Kernel;
 use crate::neighbours::CellGrid;
 use crate::particles::Particles;
 

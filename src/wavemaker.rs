@@ -33,6 +33,13 @@ impl FlapState {
     }
 }
 
+/// How far the top of a flap of stroke `amplitude` (at the still-water level `depth`) reaches
+/// behind the hinge at the tank's full `height`, m: the room the neighbour grid needs at x < 0.
+/// Eq. (7) is linear in y, so the top moves (height/depth) times the stroke.
+pub fn flap_lean(w: Option<&Wavemaker>, depth: f64, height: f64) -> f64 {
+    w.map_or(0.0, |w| w.amplitude / depth) * height
+}
+
 /// The prescribed flap motion.
 #[derive(Debug, Clone, Copy)]
 pub struct Flap {

@@ -18,7 +18,7 @@
 
 use super::kernel_correction::{apply, Moment};
 use crate::case::DensityDiffusionKind;
-use crate::eos::Tait;
+use crate::physics::eos::Tait;
 
 #[derive(Debug, Clone, Copy)]
 pub struct DensityDiffusion {
@@ -129,7 +129,7 @@ impl GradientSums {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernel::{Kernel, WendlandC2};
+    use crate::physics::kernel::{Kernel, WendlandC2};
 
     /// ψ = a + b·r sampled on a square lattice of spacing dp filling y ≤ 0 (a free surface at
     /// y = 0): the gradient at a surface particle is b, and the Antuono term is zero there.

@@ -81,7 +81,7 @@ pub fn apply(b: [f64; 3], v: (f64, f64)) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::kernel::{Kernel, WendlandC2};
+    use crate::physics::kernel::{Kernel, WendlandC2};
 
     /// A square lattice of spacing dp filling y ≤ top, each site moved by a fixed
     /// pseudo-random offset of up to `jitter`·dp; the particle of interest sits at (0, 0).

@@ -10,12 +10,12 @@ use super::kernel_correction::{apply, Moment, IDENTITY};
 use super::momentum::{corrected_pressure_acceleration, pressure_coefficient};
 use super::penalty::Penalty;
 use super::viscosity::ViscousTerm;
-use crate::boundary::WallParticles;
 use crate::geometry::TankWalls;
-use crate::kernel::Kernel;
-use crate::messages::particle_layout::KIND_FLAP;
 use crate::neighbours::CellGrid;
 use crate::particles::Particles;
+use crate::particles::KIND_FLAP;
+use crate::physics::kernel::Kernel;
+use crate::physics::wall_particles::WallParticles;
 
 /// Rates of change of one particle, and what it does to the flap.
 #[derive(Debug, Clone, Copy, Default, PartialEq)]

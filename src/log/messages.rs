@@ -37,7 +37,7 @@ macro_rules! schema {
     ($ty:ty, $name:literal, $file:literal) => {
         impl Schema for $ty {
             const NAME: &'static str = $name;
-            const JSON_SCHEMA: &'static str = include_str!(concat!("../schemas/", $file));
+            const JSON_SCHEMA: &'static str = include_str!(concat!("../../schemas/", $file));
         }
     };
 }
@@ -225,40 +225,5 @@ pub struct Log {
 }
 schema!(Log, "foxglove.Log", "log.schema.json");
 
-/// The particle cloud's packed layout: 7 float32 fields, then `id` (uint32) and `kind` (uint8).
-pub mod particle_layout {
-    /// Names of the float32 fields, in packing order.
-    pub const FLOAT_FIELDS: [&str; 7] = ["x", "y", "z", "vx", "vy", "p", "rho"];
-    pub const ID_OFFSET: u32 = 28;
-    pub const KIND_OFFSET: u32 = 32;
-    /// Bytes per point (padded to 4).
-    pub const STRIDE: u32 = 36;
-    /// `kind` values.
-    pub const KIND_FLUID: u8 = 0;
-    pub const KIND_BOUNDARY: u8 = 1;
-    pub const KIND_FLAP: u8 = 2;
-
-    /// The field table of the cloud.
-    pub fn fields() -> Vec<super::PackedElementField> {
-        let mut f: Vec<_> = FLOAT_FIELDS
-            .iter()
-            .enumerate()
-            .map(|(i, n)| super::PackedElementField {
-                name: (*n).to_string(),
-                offset: 4 * i as u32,
-                numeric_type: super::numeric_type::FLOAT32,
-            })
-            .collect();
-        f.push(super::PackedElementField {
-            name: "id".into(),
-            offset: ID_OFFSET,
-            numeric_type: super::numeric_type::UINT32,
-        });
-        f.push(super::PackedElementField {
-            name: "kind".into(),
-            offset: KIND_OFFSET,
-            numeric_type: super::numeric_type::UINT8,
-        });
-        f
-    }
-}
+/// The particle cloud's packed layout, kept under its historical path.
+pub use super::point_cloud as particle_layout;

@@ -13,11 +13,11 @@
 use rayon::prelude::*;
 
 use crate::case::Case;
-use crate::eos::Tait;
-use crate::kernel::Kernel;
-use crate::messages::particle_layout::{KIND_BOUNDARY, KIND_FLAP};
 use crate::neighbours::CellGrid;
 use crate::particles::Particles;
+use crate::particles::{KIND_BOUNDARY, KIND_FLAP};
+use crate::physics::eos::Tait;
+use crate::physics::kernel::Kernel;
 use crate::wavemaker::FlapState;
 
 /// The wall particles and their extrapolated state.
@@ -41,6 +41,12 @@ pub struct WallParticles {
 }
 
 impl WallParticles {
+    /// Rows of wall particles that fill a kernel support of radius `support` behind every
+    /// wall at spacing `dp` (a fluid particle touching the wall sees a full support).
+    pub fn layers(support: f64, dp: f64) -> usize {
+        (support / dp - 1e-9).ceil() as usize
+    }
+
     /// Fill `layers` rows of particles behind every wall of the case's tank.
     pub fn new(case: &Case, layers: usize, eos: &Tait) -> Self {
         let dp = case.resolution.dp;

@@ -112,6 +112,47 @@ impl Kernel for WendlandC2 {
     }
 }
 
+/// The kernel chosen by the case. The pair loop is monomorphised per kernel; this enum only
+/// dispatches once per evaluation (and per sample for gauges).
+#[derive(Debug, Clone, Copy)]
+pub enum KernelChoice {
+    CubicSpline(CubicSpline),
+    WendlandC2(WendlandC2),
+}
+
+impl Kernel for KernelChoice {
+    fn w(&self, r: f64) -> f64 {
+        match self {
+            KernelChoice::CubicSpline(k) => k.w(r),
+            KernelChoice::WendlandC2(k) => k.w(r),
+        }
+    }
+    fn grad_factor(&self, r: f64) -> f64 {
+        match self {
+            KernelChoice::CubicSpline(k) => k.grad_factor(r),
+            KernelChoice::WendlandC2(k) => k.grad_factor(r),
+        }
+    }
+    fn support(&self) -> f64 {
+        match self {
+            KernelChoice::CubicSpline(k) => k.support(),
+            KernelChoice::WendlandC2(k) => k.support(),
+        }
+    }
+}
+
+/// Run `$body` with `$k` bound to the concrete kernel of a [`KernelChoice`], so the code in
+/// it is monomorphised per kernel.
+macro_rules! with_kernel {
+    ($choice:expr, |$k:ident| $body:expr) => {
+        match $choice {
+            $crate::physics::kernel::KernelChoice::CubicSpline($k) => $body,
+            $crate::physics::kernel::KernelChoice::WendlandC2($k) => $body,
+        }
+    };
+}
+pub(crate) use with_kernel;
+
 #[cfg(test)]
 mod tests {
     use super::*;

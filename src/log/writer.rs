@@ -13,7 +13,7 @@ use mcap::{Compression, WriteOptions, Writer};
 use serde::Serialize;
 
 use crate::case::Case;
-use crate::messages::{self, Schema};
+use crate::log::messages::{self, Schema};
 
 /// How a run ended, as the `run` metadata's `status`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
