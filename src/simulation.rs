@@ -240,11 +240,12 @@ impl Simulation {
     }
 
     /// The free-surface probe on the current particles (gauges and `/surface`): it scans
-    /// at a third of dp.
+    /// at a third of dp and knows where the flap stands, to leave out the lines it covers.
     pub fn surface_probe(&mut self) -> SurfaceProbe<'_, KernelChoice> {
         let kernel = self.kernel;
         let step = self.case.resolution.dp / 3.0;
         let depth = self.case.tank.water_depth;
+        let flap_angle = self.flap_state(self.t).angle;
         let (grid, particles) = self.neighbours();
         SurfaceProbe {
             kernel,
@@ -252,6 +253,7 @@ impl Simulation {
             particles,
             step,
             depth,
+            flap_angle,
         }
     }
 
