@@ -498,7 +498,10 @@ fn energy_mass_is_constant_to_the_bit() {
 fn check_log_referee_accepts_the_log() {
     let script = contract_dir().join("check-log");
     if !script.is_file() {
-        println!("note: {} not found; referee skipped", script.display());
+        common::skip(&format!(
+            "{} not found: the referee did not run",
+            script.display()
+        ));
         return;
     }
     let r = runs();
@@ -513,7 +516,7 @@ fn check_log_referee_accepts_the_log() {
     );
     println!("{text}");
     if out.status.code() == Some(2) {
-        println!("note: check-log could not set up its readers (exit 2); not counted as a failure");
+        common::skip("check-log could not set up its readers (exit 2)");
         return;
     }
     assert!(out.status.success(), "check-log rejects the log:\n{text}");
@@ -578,7 +581,7 @@ fn one_and_two_threads_give_identical_logs() {
     println!("{compared} messages identical bit for bit");
     assert!(compared > 100);
     match common::analyzer_bin() {
-        None => println!("note: wavetank-analyze not built; its diff skipped"),
+        None => common::skip("wavetank-analyze is not built: its diff did not run"),
         Some(bin) => {
             let out = Command::new(&bin)
                 .arg("diff")

@@ -15,6 +15,15 @@ pub fn solver_bin() -> PathBuf {
     PathBuf::from(env!("CARGO_BIN_EXE_wavetank"))
 }
 
+/// A part of a test cannot run here (a binary or an outside checker is missing): say so, or
+/// fail when `WAVETANK_REQUIRE_ALL=1`, which CI sets so that it can never pass by skipping.
+pub fn skip(what: &str) {
+    if std::env::var("WAVETANK_REQUIRE_ALL").is_ok_and(|v| v == "1") {
+        panic!("{what}, and WAVETANK_REQUIRE_ALL=1 forbids skipping it");
+    }
+    eprintln!("SKIPPED: {what}");
+}
+
 /// `wavetank-analyze` of the same build profile, if it has been built.
 pub fn analyzer_bin() -> Option<PathBuf> {
     let dir = solver_bin().parent()?.to_path_buf();

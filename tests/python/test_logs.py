@@ -100,11 +100,19 @@ def spawn(case_path, out):
     )
 
 
+def skip(why):
+    """Skip a part that cannot run here, or fail under WAVETANK_REQUIRE_ALL=1 (CI sets it so
+    that it can never pass by skipping)."""
+    if os.environ.get("WAVETANK_REQUIRE_ALL") == "1":
+        raise AssertionError(f"{why}, and WAVETANK_REQUIRE_ALL=1 forbids skipping it")
+    raise unittest.SkipTest(why)
+
+
 class LogsTest(unittest.TestCase):
     @classmethod
     def setUpClass(cls):
         if not BIN.is_file():
-            raise unittest.SkipTest(f"{BIN} not built (cargo build --release)")
+            skip(f"{BIN} not built (cargo build --release)")
         cls.tmp = tempfile.TemporaryDirectory(prefix="wavetank-pytest-")
         cls.dir = Path(cls.tmp.name)
         cls.case = cls.dir / "case.json"
@@ -176,7 +184,9 @@ class LogsTest(unittest.TestCase):
         for topic in ["/gauges/G1", "/energy", "/particles"]:
             self.assertIn(topic, got.by_topic)
         self.assertLess(lag, FLUSH + 0.3, f"last flush {lag:.3f} s before the kill")
-        if ANALYZE.is_file():
+        if not ANALYZE.is_file():
+            skip(f"{ANALYZE} not built: its reading of the killed log did not run")
+        else:
             info = subprocess.run([str(ANALYZE), "info", str(out)], capture_output=True, text=True)
             self.assertEqual(info.returncode, 0, info.stderr)
             text = info.stdout + info.stderr
