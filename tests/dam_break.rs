@@ -50,7 +50,7 @@ fn report(scheme: &str, rows: &[(f64, f64, f64)]) -> f64 {
     worst
 }
 
-/// Issue 2's target: within 10 % of Martin & Moyce for T ≤ 2.5, no time shift. NOT MET:
+/// The project's target for the dam break: within 10 % of Martin & Moyce for T ≤ 2.5, no time shift. NOT MET:
 /// the default preset runs 11–15 % ahead (dp = 4 mm) and further ahead when refined
 /// (dp = 2 mm: +14.5 % at T = 0.84), so the gap is not discretisation error. Inviscid SPH
 /// leads the experiment, whose front was delayed by the lifting gate and bed friction.
@@ -91,8 +91,8 @@ fn default_preset_front_lies_between_experiment_and_ritter() {
     between_experiment_and_ritter("modern", &rows);
 }
 
-/// The paper's scheme on the same case, reported beside the default (issue 2 asks for its
-/// numbers).
+/// The paper's scheme on the same case, reported beside the default so the two
+/// schemes' fronts can be compared.
 #[test]
 fn paper_preset_front_lies_between_experiment_and_ritter() {
     let rows = front("paper");

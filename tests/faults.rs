@@ -1,4 +1,4 @@
-//! Faults on the real binary (issue 5): Ctrl-C and SIGTERM finish the log, SIGKILL loses at most
+//! Faults on the real binary, as a run meets them on a real machine: Ctrl-C and SIGTERM finish the log, SIGKILL loses at most
 //! the last flush interval, an unstable case fails cleanly, a write error mid-run stops the run
 //! with a message and a readable file, an unwritable output or a case too big for the machine
 //! is refused before the run, and the same case gives the same log however it is run.

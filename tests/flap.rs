@@ -1,4 +1,4 @@
-//! Issue 2's **Flap** tests, on the real `wavetank` binary: `/flap` follows Eq. (7) with the
+//! The wavemaker's tests, on the real `wavetank` binary: `/flap` follows Eq. (7) with the
 //! ramp of DESIGN.md §2 and θ = arctan(x_d/h) to rounding, its angular velocity and power are
 //! consistent, and a gauge 3 h from the flap oscillates with the flap period within 2 % once the
 //! ramp and the wave front have passed.

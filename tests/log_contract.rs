@@ -1,4 +1,4 @@
-//! Issue 2's **Log** tests: a tiny flap case run through the real `wavetank` binary, its MCAP log
+//! The log's tests: a tiny flap case run through the real `wavetank` binary, its MCAP log
 //! read back with the `mcap` crate and checked against DESIGN.md §3 — every channel, schema and
 //! encoding, the `case` and `run` metadata, every message against its JSON Schema in `schemas/`,
 //! the particle cloud's layout, simulation-time stamps, exact mass — then the independent

@@ -1,5 +1,5 @@
 //! A tank at rest (no wavemaker) must stay at rest: the physics the paper's scheme and the
-//! modern scheme both have to get right before any wave. Issue 2's test.
+//! modern scheme both have to get right before any wave.
 
 use wavetank::case::Case;
 use wavetank::simulation::Simulation;
@@ -131,7 +131,7 @@ fn paper_scheme_tank_stays_at_rest() {
     check_rest("paper");
 }
 
-/// Issue 2's bed-pressure target for the paper's scheme. NOT MET: +34 % (h'/dp = 1.3;
+/// The bed-pressure target, ρ0 g h within 5 %, for the paper's scheme. NOT MET: +34 % (h'/dp = 1.3;
 /// +12 % at h'/dp = 1.0, +52 % at 2.0). Fluid-only SPH with penalty walls truncates the
 /// kernel of the bottom rows, which then need extra pressure to carry the column; the paper's
 /// Algorithm 1 has nothing to correct it. Wall particles (the modern preset) fix it: +1.1 %.

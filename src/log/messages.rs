@@ -208,7 +208,6 @@ schema!(PointCloud, "foxglove.PointCloud", "point_cloud.schema.json");
 
 /// foxglove.LogLevel values.
 pub mod log_level {
-    pub const INFO: u8 = 2;
     pub const WARNING: u8 = 3;
     pub const ERROR: u8 = 4;
 }

@@ -1,5 +1,5 @@
-//! The paper's collision treatment, Algorithm 1 (after Kelager 2006), read as DESIGN.md and
-//! issue 2 state it: with d = (r_w − r_i)·n the penetration behind a wall of inward normal n,
+//! The paper's collision treatment, Algorithm 1 (after Kelager 2006), read as DESIGN.md §2 states
+//! it (the paper writes the test twice with opposite signs): with d = (r_w − r_i)·n the penetration behind a wall of inward normal n,
 //! a particle with d > ε gets the acceleration f_s = (kp d − kd n·(q_i − q_w)) n, where q_w is
 //! the wall's own velocity. kp is in s⁻², kd in s⁻¹.
 //!

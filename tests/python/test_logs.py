@@ -1,4 +1,4 @@
-"""Independent reader test (issue 5): an interrupted and a killed wavetank log read with the
+"""Independent reader test: an interrupted and a killed wavetank log read with the
 official Python `mcap` package, every message validated with `jsonschema` against schemas/.
 
 Runs target/release/wavetank itself (set WAVETANK_BIN to use another build) on a tiny case:
