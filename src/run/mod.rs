@@ -1,0 +1,314 @@
+//! A run: step the simulation, sample every channel on its own clock, write them to the log,
+//! show progress, and finish the log properly however the run ends.
+//!
+//! [`run_with_log`] is the loop and the ending; `clock` decides when samples are due and how
+//! long the next step may be so it lands on them, `sampler` turns the state into messages,
+//! `progress` is what the user sees on stderr meanwhile.
+
+mod clock;
+mod progress;
+mod sampler;
+
+use std::io::{Seek, Write};
+use std::path::{Path, PathBuf};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use crate::case::Case;
+use crate::log_writer::{LogError, LogWriter, RunInfo, RunStatus};
+use crate::messages;
+use crate::simulation::{Instability, Simulation};
+
+use clock::Clocks;
+pub use progress::Progress;
+use progress::ProgressView;
+use sampler::Sampler;
+
+/// How a run ended.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Outcome {
+    Finished,
+    /// Stopped by this signal number (SIGINT or SIGTERM).
+    Interrupted(i32),
+    Failed(Instability),
+    /// Writing the log failed (disk full, I/O error): the run was stopped there. `flushed_t`
+    /// is the simulation time up to which the file holds every message (its last complete
+    /// chunk), `None` if nothing was flushed.
+    LogFailed {
+        message: String,
+        flushed_t: Option<f64>,
+    },
+}
+
+/// What the caller decides about a run.
+pub struct RunOptions<'a> {
+    pub out: &'a Path,
+    pub force: bool,
+    pub info: RunInfo,
+    /// Set by a signal handler to the signal number; 0 while running.
+    pub stop: &'a AtomicUsize,
+    pub progress: Progress,
+}
+
+/// The result of a run: how it ended, where its log is, and figures for the user.
+#[derive(Debug, Clone)]
+pub struct RunReport {
+    pub outcome: Outcome,
+    pub path: PathBuf,
+    pub end_t: f64,
+    pub steps: u64,
+    pub particles: usize,
+    pub wall_seconds: f64,
+}
+
+/// Run a validated case to its end, a signal, or an instability, logging to `opts.out`
+/// (created here; an error creating it is returned before anything runs).
+pub fn run(case: &Case, opts: &RunOptions) -> Result<RunReport, LogError> {
+    let log = LogWriter::create(opts.out, opts.force, case, opts.info.clone())?;
+    Ok(run_with_log(case, opts, log))
+}
+
+/// Run with a log already created. Never fails: a write error mid-run stops the run and is
+/// reported as [`Outcome::LogFailed`] (what was flushed before it stays readable).
+pub fn run_with_log<W: Write + Seek>(
+    case: &Case,
+    opts: &RunOptions,
+    mut log: LogWriter<W>,
+) -> RunReport {
+    let started = Instant::now();
+    let path = log.path().to_path_buf();
+    let mut sim = Simulation::new(case);
+    let mut out = Sampler::new(&mut sim);
+    let mut clocks = Clocks::new(&case.output);
+    let bar = ProgressView::new(opts.progress, case.duration);
+    let duration = case.duration;
+    let log_failed = |e: LogError, log: &LogWriter<W>| Outcome::LogFailed {
+        message: e.to_string(),
+        flushed_t: log.flushed_t(),
+    };
+    let mut outcome = match out.sample_due(&mut sim, &mut clocks, &mut log, true) {
+        Ok(()) => None,
+        Err(e) => Some(log_failed(e, &log)),
+    };
+    while outcome.is_none() {
+        let signal = opts.stop.load(Ordering::Relaxed);
+        if signal != 0 {
+            outcome = Some(Outcome::Interrupted(signal as i32));
+            break;
+        }
+        if sim.t >= duration - 1e-12 {
+            outcome = Some(Outcome::Finished);
+            break;
+        }
+        // Land exactly on the next sample time (or the end), never overshoot it.
+        let target = clocks.next_time().min(duration);
+        let (dt, landing) = clock::step_towards(sim.t, target, sim.stable_dt());
+        if let Err(e) = sim.advance(dt) {
+            outcome = Some(Outcome::Failed(e));
+            break;
+        }
+        if landing {
+            sim.t = target;
+        }
+        if let Err(e) = out.sample_due(&mut sim, &mut clocks, &mut log, false) {
+            outcome = Some(log_failed(e, &log));
+            break;
+        }
+        bar.update(&sim, started.elapsed());
+    }
+    bar.finish();
+    let outcome = outcome.expect("the loop only ends with an outcome");
+    if matches!(outcome, Outcome::Interrupted(_)) && opts.progress != Progress::Quiet {
+        eprintln!(
+            "stopping at t = {:.4} s: finishing the log (further signals are ignored)",
+            sim.t
+        );
+    }
+    let outcome = match finish_log(&mut sim, &mut out, log, outcome) {
+        Ok(o) => o,
+        Err((e, flushed_t)) => Outcome::LogFailed {
+            message: e.to_string(),
+            flushed_t,
+        },
+    };
+    RunReport {
+        outcome,
+        path,
+        end_t: sim.t,
+        steps: sim.step,
+        particles: sim.particles.len(),
+        wall_seconds: started.elapsed().as_secs_f64(),
+    }
+}
+
+/// The last samples, the `/events` record of why the run stopped, the final `run` record, and
+/// the summary and footer. After a write error nothing more is attempted (the writer refuses
+/// anyway): the file keeps its complete chunks.
+fn finish_log<W: Write + Seek>(
+    sim: &mut Simulation,
+    out: &mut Sampler,
+    mut log: LogWriter<W>,
+    outcome: Outcome,
+) -> Result<Outcome, (LogError, Option<f64>)> {
+    let status = match &outcome {
+        Outcome::Finished => RunStatus::Finished,
+        Outcome::Interrupted(_) => RunStatus::Interrupted,
+        Outcome::Failed(_) => RunStatus::Failed,
+        Outcome::LogFailed { .. } => return Ok(outcome),
+    };
+    let mut write = || -> Result<(), LogError> {
+        match &outcome {
+            Outcome::Failed(e) => {
+                out.event(&mut log, sim.t, messages::log_level::ERROR, &e.to_string())?;
+            }
+            Outcome::Interrupted(sig) => {
+                let msg = format!(
+                    "stopped by signal {sig} ({}) at t = {:.4} s, step {}",
+                    signal_name(*sig),
+                    sim.t,
+                    sim.step
+                );
+                out.event(&mut log, sim.t, messages::log_level::WARNING, &msg)?;
+            }
+            _ => {}
+        }
+        out.final_samples(sim, &mut log)
+    };
+    if let Err(e) = write() {
+        return Err((e, log.flushed_t()));
+    }
+    let flushed = log.flushed_t();
+    log.finish(status, sim.t).map_err(|e| (e, flushed))?;
+    Ok(outcome)
+}
+
+/// The usual name of the signals a run stops on.
+pub fn signal_name(sig: i32) -> &'static str {
+    match sig {
+        2 => "SIGINT",
+        15 => "SIGTERM",
+        _ => "signal",
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::cell::RefCell;
+    use std::io;
+    use std::rc::Rc;
+
+    /// A disk that fills up: accepts `limit` bytes, then fails every write with ENOSPC.
+    struct FullDisk {
+        bytes: Rc<RefCell<Vec<u8>>>,
+        limit: usize,
+    }
+
+    impl Write for FullDisk {
+        fn write(&mut self, b: &[u8]) -> io::Result<usize> {
+            let mut bytes = self.bytes.borrow_mut();
+            let room = self.limit.saturating_sub(bytes.len());
+            if room == 0 {
+                return Err(io::Error::from_raw_os_error(28));
+            }
+            let n = room.min(b.len());
+            bytes.extend_from_slice(&b[..n]);
+            Ok(n)
+        }
+        fn flush(&mut self) -> io::Result<()> {
+            Ok(())
+        }
+    }
+
+    impl Seek for FullDisk {
+        fn seek(&mut self, pos: io::SeekFrom) -> io::Result<u64> {
+            let len = self.bytes.borrow().len() as u64;
+            match pos {
+                io::SeekFrom::Current(0) | io::SeekFrom::End(0) => Ok(len),
+                io::SeekFrom::Start(p) if p == len => Ok(len),
+                _ => Err(io::Error::other("the log writer never seeks back")),
+            }
+        }
+    }
+
+    fn tiny(sets: &[&str]) -> Case {
+        let json = r#"{"name": "t", "tank": {"length": 1.5, "height": 0.2, "water_depth": 0.1},
+            "wavemaker": {"kind": "flap", "amplitude": 0.01, "period": 0.8, "ramp": 0.5},
+            "resolution": {"dp": 0.01}, "duration": 0.5, "gauges": [{"name": "G", "x": 0.3}],
+            "output": {"gauge_rate": 50.0, "surface_rate": 10.0, "snapshot_rate": 2.0,
+                       "energy_rate": 50.0, "flush_interval": 0.000001}}"#;
+        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        Case::from_json_with_sets(json, &sets).unwrap()
+    }
+
+    fn info() -> RunInfo {
+        RunInfo {
+            started_utc: "2000-01-01T00:00:00Z".into(),
+            threads: 1,
+            command: "test".into(),
+        }
+    }
+
+    /// Run `case` on a disk of `limit` bytes with the stop flag preset to `signal` (0: none).
+    fn run_on_disk(case: &Case, limit: usize, signal: usize) -> (RunReport, Rc<RefCell<Vec<u8>>>) {
+        let bytes = Rc::new(RefCell::new(Vec::new()));
+        let disk = FullDisk {
+            bytes: Rc::clone(&bytes),
+            limit,
+        };
+        let path = Path::new("disk.mcap");
+        let log = LogWriter::new(disk, path, case, info()).unwrap();
+        let stop = AtomicUsize::new(signal);
+        let opts = RunOptions {
+            out: path,
+            force: false,
+            info: info(),
+            stop: &stop,
+            progress: Progress::Quiet,
+        };
+        (run_with_log(case, &opts, log), bytes)
+    }
+
+    /// The disk fills mid-run: the run stops with the OS error, no panic, and every message up
+    /// to the reported flushed time is in the bytes written.
+    #[test]
+    fn a_full_disk_stops_the_run_and_keeps_what_was_flushed() {
+        let case = tiny(&[]);
+        let (r, bytes) = run_on_disk(&case, 16_000, 0);
+        let Outcome::LogFailed { message, flushed_t } = &r.outcome else {
+            panic!("expected a log failure, got {:?}", r.outcome);
+        };
+        assert!(message.contains("No space left on device"), "{message}");
+        let flushed = flushed_t.expect("some data were flushed");
+        assert!(
+            flushed > 0.0 && flushed <= r.end_t && r.end_t < case.duration,
+            "flushed {flushed}, stopped {}",
+            r.end_t
+        );
+        let bytes = bytes.borrow();
+        assert_eq!(bytes.len(), 16_000);
+        let mut last = None;
+        for m in mcap::MessageStream::new(&bytes).unwrap() {
+            match m {
+                Ok(m) => last = Some(m.log_time),
+                Err(_) => break,
+            }
+        }
+        assert_eq!(last, Some(messages::seconds_to_nanos(flushed)));
+    }
+
+    /// The same run with room to spare finishes, and a stop flag set before the first step
+    /// ends it as interrupted at t = 0 with every channel written once.
+    #[test]
+    fn a_stop_before_the_first_step_still_finishes_the_log() {
+        let case = tiny(&[]);
+        let (r, bytes) = run_on_disk(&case, usize::MAX, 15);
+        assert_eq!(r.outcome, Outcome::Interrupted(15));
+        assert_eq!((r.end_t, r.steps), (0.0, 0));
+        let bytes = bytes.borrow();
+        let summary = mcap::read::Summary::read(&bytes)
+            .unwrap()
+            .expect("finished");
+        assert!(summary.stats.unwrap().message_count > 0);
+    }
+}

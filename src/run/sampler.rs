@@ -1,0 +1,285 @@
+//! Turns the simulation state into the log's messages: gauges, surface, flap, energy and
+//! solver figures, particle snapshots and events.
+
+use std::io::{Seek, Write};
+
+use base64::Engine;
+
+use crate::energy;
+use crate::log_writer::{LogError, LogWriter};
+use crate::messages::{self, particle_layout, Pose, Time};
+use crate::simulation::{KernelChoice, Simulation};
+use crate::surface::SurfaceProbe;
+
+use super::clock::Clocks;
+
+/// Turns the simulation state into messages.
+pub(super) struct Sampler {
+    potential0: f64,
+    /// (x, bed height) of every `/surface` grid point.
+    surface_x: Vec<(f64, f64)>,
+    surface_dx: f64,
+    /// (topic, x, bed height) of every gauge.
+    gauges: Vec<(String, f64, f64)>,
+    /// Last time each kind of sample was written, so the end does not write it twice.
+    last_energy: f64,
+    last_gauges: f64,
+    last_surface: f64,
+    last_snapshot: f64,
+}
+
+impl Sampler {
+    pub(super) fn new(sim: &mut Simulation) -> Self {
+        let case = &sim.case;
+        let dx = case.output.surface_dx.unwrap_or(case.resolution.dp);
+        let n = (case.tank.length / dx).floor() as usize;
+        let surface_x = (0..n)
+            .map(|i| {
+                let x = (i as f64 + 0.5) * dx;
+                (x, case.bed_height(x))
+            })
+            .collect();
+        let gauges = case
+            .gauges
+            .iter()
+            .map(|g| (messages::gauge_topic(&g.name), g.x, case.bed_height(g.x)))
+            .collect();
+        let e = energy::measure(
+            &sim.particles,
+            &sim.eos,
+            case.physics.gravity,
+            &sim.walls(0.0),
+            sim.penalty().as_ref(),
+        );
+        Sampler {
+            potential0: e.potential_abs,
+            surface_x,
+            surface_dx: dx,
+            gauges,
+            last_energy: f64::NAN,
+            last_gauges: f64::NAN,
+            last_surface: f64::NAN,
+            last_snapshot: f64::NAN,
+        }
+    }
+
+    pub(super) fn sample_due<W: Write + Seek>(
+        &mut self,
+        sim: &mut Simulation,
+        clocks: &mut Clocks,
+        log: &mut LogWriter<W>,
+        first: bool,
+    ) -> Result<(), LogError> {
+        let t = sim.t;
+        if clocks.gauges.due(t) {
+            self.gauges(sim, log)?;
+            clocks.gauges.tick(t);
+        }
+        if clocks.surface.due(t) {
+            self.surface(sim, log)?;
+            clocks.surface.tick(t);
+        }
+        if clocks.energy.due(t) {
+            self.energy(sim, log)?;
+            clocks.energy.tick(t);
+        }
+        if clocks.snapshot.due(t) || (first && clocks.snapshot.rate == 0.0) {
+            self.snapshot(sim, log)?;
+            clocks.snapshot.tick(t);
+        }
+        Ok(())
+    }
+
+    /// The last values of every channel at the moment the run stops, unless just written.
+    pub(super) fn final_samples<W: Write + Seek>(
+        &mut self,
+        sim: &mut Simulation,
+        log: &mut LogWriter<W>,
+    ) -> Result<(), LogError> {
+        let t = sim.t;
+        if self.last_gauges != t {
+            self.gauges(sim, log)?;
+        }
+        if self.last_surface != t {
+            self.surface(sim, log)?;
+        }
+        if self.last_energy != t {
+            self.energy(sim, log)?;
+        }
+        if self.last_snapshot != t {
+            self.snapshot(sim, log)?;
+        }
+        Ok(())
+    }
+
+    fn probe<'a>(sim: &'a mut Simulation) -> SurfaceProbe<'a, KernelChoice> {
+        let kernel = sim.kernel;
+        let step = sim.case.resolution.dp / 3.0;
+        let depth = sim.case.tank.water_depth;
+        let (grid, particles) = sim.neighbours();
+        SurfaceProbe {
+            kernel,
+            grid,
+            particles,
+            step,
+            depth,
+        }
+    }
+
+    fn gauges<W: Write + Seek>(
+        &mut self,
+        sim: &mut Simulation,
+        log: &mut LogWriter<W>,
+    ) -> Result<(), LogError> {
+        let t = sim.t;
+        let points: Vec<(f64, f64)> = self.gauges.iter().map(|g| (g.1, g.2)).collect();
+        let eta = Self::probe(sim).elevations(&points);
+        for ((topic, _, _), eta) in self.gauges.iter().zip(eta) {
+            log.write(topic, t, &messages::Gauge { t, eta })?;
+        }
+        self.last_gauges = t;
+        Ok(())
+    }
+
+    fn surface<W: Write + Seek>(
+        &mut self,
+        sim: &mut Simulation,
+        log: &mut LogWriter<W>,
+    ) -> Result<(), LogError> {
+        let t = sim.t;
+        let eta = Self::probe(sim).elevations(&self.surface_x);
+        let msg = messages::Surface {
+            t,
+            x0: self.surface_x.first().map_or(0.0, |p| p.0),
+            dx: self.surface_dx,
+            eta,
+        };
+        log.write(messages::TOPIC_SURFACE, t, &msg)?;
+        self.last_surface = t;
+        Ok(())
+    }
+
+    /// `/energy`, `/flap` and `/solver`, on the energy clock.
+    fn energy<W: Write + Seek>(
+        &mut self,
+        sim: &mut Simulation,
+        log: &mut LogWriter<W>,
+    ) -> Result<(), LogError> {
+        let t = sim.t;
+        let flap = sim.flap_state(t);
+        let e = energy::measure(
+            &sim.particles,
+            &sim.eos,
+            sim.case.physics.gravity,
+            &sim.walls(t),
+            sim.penalty().as_ref(),
+        );
+        let moment = sim.sample_state();
+        log.write(
+            messages::TOPIC_ENERGY,
+            t,
+            &e.message(t, self.potential0, sim.flap_work),
+        )?;
+        log.write(
+            messages::TOPIC_FLAP,
+            t,
+            &messages::Flap {
+                t,
+                angle: flap.angle,
+                displacement: flap.displacement,
+                angular_velocity: flap.angular_velocity,
+                moment,
+                power: -moment * flap.angular_velocity,
+            },
+        )?;
+        log.write(
+            messages::TOPIC_SOLVER,
+            t,
+            &messages::Solver {
+                t,
+                step: sim.step,
+                dt: sim.dt,
+                max_speed: sim.max_speed(),
+                max_density_ratio: sim.max_density_ratio(),
+                particles: sim.particles.len() as u64,
+            },
+        )?;
+        self.last_energy = t;
+        Ok(())
+    }
+
+    /// `/particles`: every fluid particle in id order, then the wall particles (ids after
+    /// the fluid's), packed as [`particle_layout`].
+    fn snapshot<W: Write + Seek>(
+        &mut self,
+        sim: &mut Simulation,
+        log: &mut LogWriter<W>,
+    ) -> Result<(), LogError> {
+        // Walls placed and extrapolated at this very state, whatever else was sampled.
+        sim.sample_state();
+        let t = sim.t;
+        let p = &sim.particles;
+        let stride = particle_layout::STRIDE as usize;
+        let walls = sim.wall_particles();
+        let n_walls = walls.map_or(0, |w| w.len());
+        let mut data = vec![0u8; (p.len() + n_walls) * stride];
+        let mut put = |id: usize, floats: [f64; 7], kind: u8| {
+            let rec = &mut data[id * stride..(id + 1) * stride];
+            for (k, v) in floats.iter().enumerate() {
+                rec[4 * k..4 * k + 4].copy_from_slice(&(*v as f32).to_le_bytes());
+            }
+            let io = particle_layout::ID_OFFSET as usize;
+            rec[io..io + 4].copy_from_slice(&(id as u32).to_le_bytes());
+            rec[particle_layout::KIND_OFFSET as usize] = kind;
+        };
+        for i in 0..p.len() {
+            let floats = [
+                p.x[i],
+                p.y[i],
+                0.0,
+                p.vx[i],
+                p.vy[i],
+                sim.eos.pressure(p.rho[i]),
+                p.rho[i],
+            ];
+            put(p.id[i] as usize, floats, particle_layout::KIND_FLUID);
+        }
+        if let Some(w) = walls {
+            for j in 0..w.len() {
+                let floats = [w.x[j], w.y[j], 0.0, w.vx[j], w.vy[j], w.p[j], w.rho[j]];
+                put(p.len() + j, floats, w.kind[j]);
+            }
+        }
+        let msg = messages::PointCloud {
+            timestamp: Time::from_seconds(t),
+            frame_id: "tank".into(),
+            pose: Pose::IDENTITY,
+            point_stride: particle_layout::STRIDE,
+            fields: particle_layout::fields(),
+            data: base64::engine::general_purpose::STANDARD.encode(&data),
+        };
+        log.write(messages::TOPIC_PARTICLES, t, &msg)?;
+        self.last_snapshot = t;
+        Ok(())
+    }
+
+    pub(super) fn event<W: Write + Seek>(
+        &self,
+        log: &mut LogWriter<W>,
+        t: f64,
+        level: u8,
+        message: &str,
+    ) -> Result<(), LogError> {
+        let msg = messages::Log {
+            timestamp: Time::from_seconds(t),
+            level,
+            message: message.to_string(),
+            name: "wavetank".into(),
+            file: file!().into(),
+            line: line!(),
+        };
+        log.write(messages::TOPIC_EVENTS, t, &msg)?;
+        // An event says why the run stops or what went wrong: put it in the file now.
+        log.flush()
+    }
+}
