@@ -144,7 +144,7 @@ fn run_case(args: &RunArgs) -> ExitCode {
         command: std::env::args().collect::<Vec<_>>().join(" "),
     };
     // An output that cannot be written is bad input, refused before anything runs.
-    let log = match LogWriter::create(&out, args.force, &case, info.clone()) {
+    let log = match LogWriter::create(&out, args.force, &case, info) {
         Ok(l) => l,
         Err(e) => {
             eprintln!("error: --out: {e}");
@@ -152,9 +152,6 @@ fn run_case(args: &RunArgs) -> ExitCode {
         }
     };
     let opts = RunOptions {
-        out: &out,
-        force: args.force,
-        info,
         stop: &stop,
         progress,
     };

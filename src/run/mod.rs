@@ -10,12 +10,12 @@ mod progress;
 mod sampler;
 
 use std::io::{Seek, Write};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use crate::case::Case;
-use crate::log_writer::{LogError, LogWriter, RunInfo, RunStatus};
+use crate::log_writer::{LogError, LogWriter, RunStatus};
 use crate::messages;
 use crate::simulation::{Instability, Simulation};
 
@@ -40,11 +40,8 @@ pub enum Outcome {
     },
 }
 
-/// What the caller decides about a run.
+/// What the caller decides about a run (the log, already created, is passed apart).
 pub struct RunOptions<'a> {
-    pub out: &'a Path,
-    pub force: bool,
-    pub info: RunInfo,
     /// Set by a signal handler to the signal number; 0 while running.
     pub stop: &'a AtomicUsize,
     pub progress: Progress,
@@ -61,15 +58,10 @@ pub struct RunReport {
     pub wall_seconds: f64,
 }
 
-/// Run a validated case to its end, a signal, or an instability, logging to `opts.out`
-/// (created here; an error creating it is returned before anything runs).
-pub fn run(case: &Case, opts: &RunOptions) -> Result<RunReport, LogError> {
-    let log = LogWriter::create(opts.out, opts.force, case, opts.info.clone())?;
-    Ok(run_with_log(case, opts, log))
-}
-
-/// Run with a log already created. Never fails: a write error mid-run stops the run and is
-/// reported as [`Outcome::LogFailed`] (what was flushed before it stays readable).
+/// Run a validated case to its end, a signal, or an instability, logging to `log` (created by
+/// the caller, so an output that cannot be written is refused before anything runs). Never
+/// fails: a write error mid-run stops the run and is reported as [`Outcome::LogFailed`] (what
+/// was flushed before it stays readable).
 pub fn run_with_log<W: Write + Seek>(
     case: &Case,
     opts: &RunOptions,
@@ -194,8 +186,10 @@ pub fn signal_name(sig: i32) -> &'static str {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::log_writer::RunInfo;
     use std::cell::RefCell;
     use std::io;
+    use std::path::Path;
     use std::rc::Rc;
 
     /// A disk that fills up: accepts `limit` bytes, then fails every write with ENOSPC.
@@ -260,9 +254,6 @@ mod tests {
         let log = LogWriter::new(disk, path, case, info()).unwrap();
         let stop = AtomicUsize::new(signal);
         let opts = RunOptions {
-            out: path,
-            force: false,
-            info: info(),
             stop: &stop,
             progress: Progress::Quiet,
         };
