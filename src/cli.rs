@@ -80,3 +80,148 @@ impl CaseArgs {
         sets
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::error::ErrorKind;
+    use clap::CommandFactory;
+
+    fn parse(args: &[&str]) -> Result<Cli, clap::Error> {
+        Cli::try_parse_from(std::iter::once("wavetank").chain(args.iter().copied()))
+    }
+
+    fn run(args: &[&str]) -> RunArgs {
+        match parse(args).unwrap().command {
+            Command::Run(a) => a,
+            c => panic!("expected run, got {c:?}"),
+        }
+    }
+
+    fn rejected(args: &[&str]) -> ErrorKind {
+        parse(args).expect_err("should be rejected").kind()
+    }
+
+    #[test]
+    fn the_command_definition_is_consistent() {
+        Cli::command().debug_assert();
+    }
+
+    #[test]
+    fn a_full_run_command_line_parses() {
+        let a = run(&[
+            "run",
+            "c.json",
+            "--out",
+            "o.mcap",
+            "--force",
+            "--threads",
+            "3",
+            "--quiet",
+            "--duration",
+            "2.5",
+            "--dp",
+            "0.01",
+            "--set",
+            "a.b=1",
+            "--set",
+            "c=x",
+        ]);
+        assert_eq!(a.case.case, PathBuf::from("c.json"));
+        assert_eq!(a.out, Some(PathBuf::from("o.mcap")));
+        assert!(a.force && a.quiet);
+        assert_eq!(a.threads, Some(3));
+        // --set first in the order given, then --duration and --dp, which therefore win.
+        assert_eq!(
+            a.case.sets(),
+            ["a.b=1", "c=x", "duration=2.5", "resolution.dp=0.01"]
+        );
+    }
+
+    #[test]
+    fn a_bare_run_has_the_defaults() {
+        let a = run(&["run", "c.json"]);
+        assert_eq!(
+            (a.out, a.threads, a.force, a.quiet),
+            (None, None, false, false)
+        );
+        assert!(a.case.sets().is_empty());
+    }
+
+    #[test]
+    fn check_takes_the_case_overrides_and_force() {
+        let Command::Check(a) = parse(&["check", "c.json", "--dp", "0.02", "--force"])
+            .unwrap()
+            .command
+        else {
+            panic!("expected check");
+        };
+        assert!(a.force);
+        assert_eq!(a.case.sets(), ["resolution.dp=0.02"]);
+    }
+
+    /// A negative value reaches the case validation, which names the field, instead of being
+    /// taken for an unknown flag.
+    #[test]
+    fn negative_overrides_are_values() {
+        assert_eq!(
+            run(&["run", "c.json", "--duration", "-1"]).case.duration,
+            Some(-1.0)
+        );
+    }
+
+    /// `--set` is checked by the case (`Case::from_json_with_sets`), which reports it with the
+    /// case file's name and exit 2; the command line only collects it.
+    #[test]
+    fn set_expressions_are_collected_unchecked() {
+        assert_eq!(run(&["run", "c.json", "--set", "foo"]).case.set, ["foo"]);
+    }
+
+    #[test]
+    fn bad_command_lines_are_rejected() {
+        assert_eq!(
+            rejected(&[]),
+            ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
+        );
+        assert_eq!(rejected(&["run"]), ErrorKind::MissingRequiredArgument);
+        assert_eq!(rejected(&["check"]), ErrorKind::MissingRequiredArgument);
+        assert_eq!(rejected(&["sweep", "c.json"]), ErrorKind::InvalidSubcommand);
+        assert_eq!(
+            rejected(&["run", "c.json", "--bogus"]),
+            ErrorKind::UnknownArgument
+        );
+        // Only `run` writes a log or shows progress.
+        assert_eq!(
+            rejected(&["check", "c.json", "--quiet"]),
+            ErrorKind::UnknownArgument
+        );
+        assert_eq!(
+            rejected(&["check", "c.json", "--out", "o"]),
+            ErrorKind::UnknownArgument
+        );
+        for bad in ["0", "1025", "two", "1.5"] {
+            let kind = rejected(&["run", "c.json", "--threads", bad]);
+            assert!(
+                matches!(kind, ErrorKind::ValueValidation | ErrorKind::InvalidValue),
+                "--threads {bad}: {kind:?}"
+            );
+        }
+        // Unlike --duration, --threads takes no negative numbers: -2 reads as a flag.
+        assert_eq!(
+            rejected(&["run", "c.json", "--threads", "-2"]),
+            ErrorKind::UnknownArgument
+        );
+        assert_eq!(
+            rejected(&["run", "c.json", "--threads"]),
+            ErrorKind::InvalidValue
+        );
+        assert_eq!(
+            rejected(&["run", "c.json", "--dp", "fine"]),
+            ErrorKind::ValueValidation
+        );
+        assert_eq!(
+            rejected(&["run", "a.json", "b.json"]),
+            ErrorKind::UnknownArgument
+        );
+    }
+}

@@ -10,6 +10,7 @@ pub mod boundary;
 pub mod case;
 pub mod check;
 pub mod cli;
+pub mod commands;
 pub mod energy;
 pub mod eos;
 pub mod error;
