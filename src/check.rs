@@ -330,25 +330,26 @@ pub fn disk_free(dir: &Path) -> Option<u64> {
     statvfs_free(dir)
 }
 
-#[cfg(all(target_os = "linux", target_pointer_width = "64"))]
+#[cfg(unix)]
 fn statvfs_free(dir: &Path) -> Option<u64> {
     use std::ffi::CString;
     use std::os::unix::ffi::OsStrExt;
-    extern "C" {
-        // The C library std already links. On 64-bit Linux (glibc and musl) `struct statvfs`
-        // starts with f_bsize, f_frsize (unsigned long), then f_blocks, f_bfree, f_bavail
-        // (64-bit counts): all 8-byte words, 112 bytes in all; the buffer below is larger.
-        fn statvfs(path: *const std::ffi::c_char, buf: *mut u64) -> std::ffi::c_int;
-    }
     let c = CString::new(dir.as_os_str().as_bytes()).ok()?;
-    let mut buf = [0u64; 32];
-    // SAFETY: `c` is a NUL-terminated path; `buf` is 256 bytes, more than the struct needs.
-    let rc = unsafe { statvfs(c.as_ptr(), buf.as_mut_ptr()) };
+    // SAFETY: an all-zero `statvfs` is a valid value of the plain C struct.
+    let mut st: libc::statvfs = unsafe { std::mem::zeroed() };
+    // SAFETY: `c` is a NUL-terminated path and `st` a struct of the type statvfs fills.
+    let rc = unsafe { libc::statvfs(c.as_ptr(), &mut st) };
     // A pseudo filesystem (/proc, /sys) has no blocks at all: it says nothing about space.
-    (rc == 0 && buf[2] > 0).then(|| buf[4].saturating_mul(buf[1]))
+    #[allow(clippy::useless_conversion)] // the field widths differ between platforms
+    let (blocks, avail, frsize) = (
+        u64::from(st.f_blocks),
+        u64::from(st.f_bavail),
+        u64::from(st.f_frsize),
+    );
+    (rc == 0 && blocks > 0).then(|| avail.saturating_mul(frsize))
 }
 
-#[cfg(not(all(target_os = "linux", target_pointer_width = "64")))]
+#[cfg(not(unix))]
 fn statvfs_free(_dir: &Path) -> Option<u64> {
     None
 }
