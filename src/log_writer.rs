@@ -194,6 +194,8 @@ impl<W: Write + Seek> LogWriter<W> {
         let mut m = BTreeMap::new();
         m.insert("format_version".into(), messages::FORMAT_VERSION.into());
         m.insert("version".into(), env!("CARGO_PKG_VERSION").into());
+        // The git revision the binary was built from, set by build.rs.
+        m.insert("revision".into(), env!("WAVETANK_REVISION").into());
         m.insert("started_utc".into(), self.info.started_utc.clone());
         m.insert("threads".into(), self.info.threads.to_string());
         m.insert("command".into(), self.info.command.clone());
