@@ -8,6 +8,7 @@
 pub mod case;
 pub mod check;
 pub mod cli;
+pub mod commands;
 pub mod energy;
 pub mod error;
 pub mod geometry;

@@ -5,8 +5,7 @@ use rayon::prelude::*;
 
 use crate::case::{Boundary, Case, KernelName, Viscosity};
 use crate::geometry::{initial_particles, Tank, TankWalls};
-pub use crate::integrator::Instability;
-use crate::integrator::{Integrator, StabilityLimits, System};
+use crate::integrator::{Instability, Integrator, StabilityLimits, System};
 use crate::neighbours::CellGrid;
 use crate::particles::Particles;
 use crate::physics::absorber::Absorber;
