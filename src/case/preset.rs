@@ -1,0 +1,88 @@
+//! The scheme presets: the physics each [`SchemeName`] stands for. [`Physics::preset`] is the
+//! one place that maps a scheme to its physics; resolving a case and filling a block for
+//! `--set` both call it.
+
+use super::types::{
+    Boundary, DensityDiffusion, DensityDiffusionKind, IntegratorName, KernelName, Physics,
+    SchemeName, Viscosity,
+};
+use crate::theory::STANDARD_GRAVITY;
+
+impl Physics {
+    /// Every physics value of `scheme` for a tank of still-water depth `water_depth` (m), before
+    /// the case file's `physics` overrides. Only the modern preset depends on the depth, through
+    /// its sound speed.
+    pub fn preset(scheme: SchemeName, water_depth: f64) -> Physics {
+        match scheme {
+            SchemeName::Paper => paper(),
+            SchemeName::Modern => modern(water_depth),
+        }
+    }
+
+    /// The modern preset's c0 = 10 √(g h), to three digits: ten times the shallow-water wave
+    /// speed keeps density variations near 1 % for waves.
+    pub fn modern_sound_speed(gravity: f64, water_depth: f64) -> f64 {
+        round_sig(10.0 * (gravity * water_depth.max(0.0)).sqrt(), 3)
+    }
+}
+
+/// The seed paper's scheme. The paper leaves h'/dp and the integrator unstated; we take
+/// h'/dp = 1.3 (a common choice for the cubic spline) and kick-drift-kick leapfrog.
+fn paper() -> Physics {
+    Physics {
+        kernel: KernelName::CubicSpline,
+        h_over_dp: 1.3,
+        rho0: 1000.0,
+        gamma: 7.0,
+        sound_speed: 14.0,
+        gravity: STANDARD_GRAVITY,
+        viscosity: Viscosity::Artificial {
+            alpha: 0.03,
+            beta: 0.0,
+            tau: 0.001,
+        },
+        density_diffusion: DensityDiffusion {
+            kind: DensityDiffusionKind::None,
+            delta: 0.0,
+        },
+        boundary: Boundary::Penalty { kp: 2e6, kd: 100.0 },
+        kernel_correction: 0.0,
+        integrator: IntegratorName::Leapfrog,
+        cfl: 0.2,
+    }
+}
+
+/// The accurate default. `sound_speed` follows the depth: 10 √(g h).
+fn modern(water_depth: f64) -> Physics {
+    let gravity = STANDARD_GRAVITY;
+    Physics {
+        kernel: KernelName::WendlandC2,
+        h_over_dp: 1.5,
+        rho0: 1000.0,
+        gamma: 7.0,
+        sound_speed: Physics::modern_sound_speed(gravity, water_depth),
+        gravity,
+        viscosity: Viscosity::Artificial {
+            alpha: 0.01,
+            beta: 0.0,
+            tau: 0.001,
+        },
+        density_diffusion: DensityDiffusion {
+            kind: DensityDiffusionKind::Fourtakas,
+            delta: 0.1,
+        },
+        boundary: Boundary::Adami,
+        kernel_correction: 0.0,
+        integrator: IntegratorName::Leapfrog,
+        cfl: 0.2,
+    }
+}
+
+/// Round to `digits` significant digits, so a derived preset value reads well in the log.
+fn round_sig(x: f64, digits: i32) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    let scale = 10f64.powi(digits - 1 - x.abs().log10().floor() as i32);
+    (x * scale).round() / scale
+}
