@@ -1,7 +1,8 @@
-//! Bad input (issue 2's "Bad input" item, issue 5's "Bad input everywhere"): every rule of
-//! DESIGN.md §2 and every bad flag of §4 runs the real binary and must give exit code 2, an error
-//! on stderr that names the offending field, no panic, and nothing written to the output
-//! directory. Validation fails before any simulation, so each test takes milliseconds.
+//! Bad input, through the real binary as a user meets it: every rule of the case file
+//! (DESIGN.md §2) and every bad flag (§4) must give exit code 2, an error on stderr that names
+//! the offending field so the user knows what to fix, no panic, and nothing written to the
+//! output directory, so a refused run never leaves a partial log behind. Validation fails
+//! before any simulation, so each test takes milliseconds.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
