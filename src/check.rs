@@ -5,6 +5,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use crate::case::{Boundary, Case};
+use crate::error::CaseError;
 use crate::physics::rates::{Neighbour, Rate};
 use crate::physics::wall_particles::WallParticles;
 use crate::simulation::Simulation;
@@ -38,8 +39,8 @@ pub struct CaseSummary {
 
 impl CaseSummary {
     /// Build the case and time a few steps to estimate the run.
-    pub fn of(case: &Case) -> Self {
-        let mut sim = Simulation::new(case);
+    pub fn of(case: &Case) -> Result<Self, CaseError> {
+        let mut sim = Simulation::new(case)?;
         let dt = sim.stable_dt();
         let start = Instant::now();
         for _ in 0..CALIBRATION_STEPS {
@@ -71,7 +72,7 @@ impl CaseSummary {
             .collect();
         let n = sim.particles.len() as f64 + sim.wall_particles().map_or(0, |w| w.len()) as f64;
         let log_bytes = Resources::log_bytes(case, n);
-        CaseSummary {
+        Ok(CaseSummary {
             particles: sim.particles.len(),
             smoothing_length: sim.h,
             sound_speed: sim.eos.c0,
@@ -81,7 +82,7 @@ impl CaseSummary {
             windows,
             seconds_per_step,
             log_bytes,
-        }
+        })
     }
 
     /// The human-readable summary.
@@ -380,7 +381,7 @@ mod tests {
                        "energy_rate": 50.0}}"#;
         let case = Case::from_json_with_sets(json, &[]).unwrap();
         let r = Resources::estimate(&case);
-        let sim = Simulation::new(&case);
+        let sim = Simulation::new(&case).unwrap();
         let walls = sim.wall_particles().map_or(0, |w| w.len()) as f64;
         assert!((r.fluid_particles - sim.particles.len() as f64).abs() <= 0.02 * r.fluid_particles);
         assert!(

@@ -1,9 +1,10 @@
 //! wavetank: a 2D SPH numerical wave tank with a bed-hinged flap wavemaker.
 //!
 //! The pipeline: a [`case::Case`] is resolved from a case file; [`geometry`] builds the tank and
-//! the initial particles; [`simulation::Simulation`] advances them with the physics terms of the
-//! chosen scheme; [`run`] samples gauges, surface, flap, energy and snapshots into one MCAP log
-//! ([`log_writer`]) whose message types live in [`messages`].
+//! the initial particles; [`simulation::Simulation`] evaluates their rates with the terms of
+//! the chosen scheme ([`physics`]) and an [`integrator`] advances them; [`run`] samples gauges,
+//! surface, flap, energy and snapshots into one MCAP log ([`log::writer`]) whose message types
+//! live in [`log::messages`]. [`commands`] holds the bodies of the `wavetank` commands.
 
 pub mod case;
 pub mod check;
@@ -24,8 +25,5 @@ pub mod theory;
 pub mod utc;
 pub mod wavemaker;
 
-// Paths from before the log format and the pair loop's parts had folders of their own, which
-// the analyzer, the tests and users' programs import.
+/// The log's message types under the path the analyzer and users' readers import.
 pub use log::messages;
-pub use log::writer as log_writer;
-pub use physics::{absorber, eos, kernel};

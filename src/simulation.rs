@@ -4,6 +4,7 @@
 use rayon::prelude::*;
 
 use crate::case::{Boundary, Case, KernelName, Viscosity};
+use crate::error::CaseError;
 use crate::geometry::{initial_particles, Tank, TankWalls};
 use crate::integrator::{Instability, Integrator, StabilityLimits, System};
 use crate::neighbours::CellGrid;
@@ -77,9 +78,12 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// Build the tank and the particles of a resolved case, at rest at t = 0.
-    pub fn new(case: &Case) -> Self {
+    /// Build the tank and the particles of a resolved case, at rest at t = 0. A case can be
+    /// built in code without [`Case::validate`]; a boundary the solver does not have is refused
+    /// here too, by its field.
+    pub fn new(case: &Case) -> Result<Self, CaseError> {
         let ph = case.physics;
+        ph.boundary.built()?;
         let dp = case.resolution.dp;
         let h = ph.smoothing_length(dp);
         let eos = Tait::new(ph.rho0, ph.sound_speed, ph.gamma);
@@ -114,7 +118,8 @@ impl Simulation {
                 };
                 (Some(penalty), None)
             }
-            Boundary::Adami | Boundary::Mdbc => {
+            Boundary::Mdbc => unreachable!("refused by Boundary::built above"),
+            Boundary::Adami => {
                 let w = WallParticles::new(case, WallParticles::layers(support, dp), &eos);
                 (None, Some((w, new_grid())))
             }
@@ -194,7 +199,7 @@ impl Simulation {
         let mut rates = Vec::new();
         sim.last_power = sim.evaluate(0.0, &mut rates, true);
         sim.rates = rates;
-        sim
+        Ok(sim)
     }
 
     /// The flap's state at time t (at rest without a wavemaker).
@@ -431,6 +436,17 @@ impl System for Simulation {
 mod tests {
     use super::*;
 
+    /// A case built in code, past validation, with a boundary the solver does not have is
+    /// refused by its field rather than run with another boundary.
+    #[test]
+    fn an_unbuilt_boundary_is_refused() {
+        let mut case =
+            Case::from_json_with_sets(include_str!("../cases/quickstart.json"), &[]).unwrap();
+        case.physics.boundary = Boundary::Mdbc;
+        let err = Simulation::new(&case).err().expect("mdbc refused");
+        assert_eq!(err.field(), Some("physics.boundary.kind"));
+    }
+
     /// The correction the pair loop hands on (B from the moments it summed) is the one a pass
     /// of its own computes at the same positions, also after the particles were put back in
     /// cell order. (Not bit for bit: the leapfrog's evaluation saw the predicted densities in
@@ -445,7 +461,7 @@ mod tests {
             ],
         )
         .unwrap();
-        let mut sim = Simulation::new(&case);
+        let mut sim = Simulation::new(&case).unwrap();
         for _ in 0..(REORDER_EVERY + 3) {
             let dt = sim.stable_dt();
             sim.advance(dt).unwrap();

@@ -16,7 +16,7 @@ fn quickstart_beach_toe_holds_the_water() {
     ))
     .unwrap();
     let case = Case::from_json_str(&text).unwrap();
-    let mut sim = Simulation::new(&case);
+    let mut sim = Simulation::new(&case).unwrap();
     while sim.t < 0.5 {
         let dt = sim.stable_dt();
         sim.advance(dt).unwrap_or_else(|e| panic!("{e}"));

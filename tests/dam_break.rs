@@ -17,7 +17,7 @@ fn front(scheme: &str) -> Vec<(f64, f64, f64)> {
     let g = case.physics.gravity;
     let dp = case.resolution.dp;
     let time_scale = (2.0 * g / a).sqrt();
-    let mut sim = Simulation::new(&case);
+    let mut sim = Simulation::new(&case).unwrap();
     let mut out = Vec::new();
     for &(t_ref, z_ref) in &MARTIN_MOYCE {
         let t_end = t_ref / time_scale;

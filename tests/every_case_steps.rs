@@ -51,7 +51,7 @@ fn every_case_file_builds_and_steps() {
         let text = std::fs::read_to_string(path).unwrap();
         let case = Case::from_json_with_sets(&text, &[])
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        let mut sim = Simulation::new(&case);
+        let mut sim = Simulation::new(&case).unwrap();
         let masses = by_id(&sim);
         let n = sim.particles.len();
         assert!(n > 0, "{}: no fluid particles", path.display());

@@ -30,7 +30,7 @@ fn run_to(sim: &mut Simulation, t_end: f64) {
 /// Returns the bed pressure error (bottom layer extrapolated to the bed) for the caller.
 fn check_rest(scheme: &str) -> f64 {
     let case = rest_case(scheme);
-    let mut sim = Simulation::new(&case);
+    let mut sim = Simulation::new(&case).unwrap();
     let mass0 = sim.particles.total_mass();
     run_to(&mut sim, 2.0);
     let p = &sim.particles;

@@ -128,7 +128,7 @@ impl CaseInput {
             output: self.output,
         };
         // Write the absorber's default rate out, like every preset value.
-        let rate = crate::absorber::default_rate(&case);
+        let rate = crate::physics::absorber::default_rate(&case);
         if let Some(a) = case.tank.absorber.as_mut() {
             a.rate.get_or_insert(rate);
         }

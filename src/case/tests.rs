@@ -199,7 +199,7 @@ fn set_paths() {
         Some(Absorber {
             start: 4.5,
             length: 0.5,
-            rate: Some(crate::absorber::default_rate(&case)),
+            rate: Some(crate::physics::absorber::default_rate(&case)),
         })
     );
     assert_eq!(case.scheme, SchemeName::Paper);

@@ -354,15 +354,23 @@ impl Case {
                 let (lo, hi) = PENALTY_KD_RANGE;
                 in_range("physics.boundary.kd", kd, lo, hi, true)?;
             }
-            Boundary::Adami => {}
-            Boundary::Mdbc => {
-                return field(
-                    "physics.boundary.kind",
-                    "\"mdbc\" is not implemented yet; use \"adami\" or \"penalty\"",
-                )
-            }
+            Boundary::Adami | Boundary::Mdbc => {}
         }
-        Ok(())
+        p.boundary.built()
+    }
+}
+
+impl Boundary {
+    /// Refuses a boundary kind the case file may name (DESIGN.md §2) but the solver does not
+    /// build yet. `Simulation::new` asks too, for cases made in code without validation.
+    pub fn built(&self) -> Result<(), CaseError> {
+        match self {
+            Boundary::Mdbc => field(
+                "physics.boundary.kind",
+                "\"mdbc\" is not implemented yet; use \"adami\" or \"penalty\"",
+            ),
+            Boundary::Penalty { .. } | Boundary::Adami => Ok(()),
+        }
     }
 }
 

@@ -5,7 +5,7 @@ use std::path::Path;
 use crate::check::{CaseSummary, Resources};
 use crate::cli::CheckArgs;
 
-use super::{load, Ended, Refused};
+use super::{bad_case, load, Ended, Refused};
 
 /// Print the case summary and the resource estimates, and warn when `run` would refuse it.
 /// `check` builds the case to time it, so it refuses one that would not fit in memory unless
@@ -20,7 +20,8 @@ pub fn check(args: &CheckArgs) -> Result<Ended, Refused> {
             res.render()
         )));
     }
-    print!("{}", CaseSummary::of(&case).render(&case));
+    let summary = CaseSummary::of(&case).map_err(|e| bad_case(&args.case.case, e))?;
+    print!("{}", summary.render(&case));
     println!("  {}", res.render());
     // The disk `run` would write to by default, or the current one before `runs/` exists.
     let dir = Path::new("runs");

@@ -50,6 +50,6 @@ fn load(args: &CaseArgs) -> Result<Case, Refused> {
     Case::from_json_with_sets(&text, &args.sets()).map_err(|e| bad_case(&args.case, e))
 }
 
-fn bad_case(path: &Path, e: crate::error::CaseError) -> Refused {
+pub(super) fn bad_case(path: &Path, e: crate::error::CaseError) -> Refused {
     Refused::BadInput(format!("{}: {e}", path.display()))
 }

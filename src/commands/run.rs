@@ -10,9 +10,10 @@ use crate::check::Resources;
 use crate::cli::RunArgs;
 use crate::log::writer::{LogWriter, RunInfo};
 use crate::run::{run_with_log, signal_name, Outcome, Progress, RunOptions};
+use crate::simulation::Simulation;
 use crate::utc;
 
-use super::{load, Ended, Refused};
+use super::{bad_case, load, Ended, Refused};
 
 /// Run the case and print how it ended on stderr, then the log's path on stdout (also after a
 /// failure: the log is finished and readable). Nothing is written when it is refused.
@@ -84,14 +85,16 @@ pub fn run(args: &RunArgs) -> Result<Ended, Refused> {
         threads: rayon::current_num_threads(),
         command: std::env::args().collect::<Vec<_>>().join(" "),
     };
-    // An output that cannot be written is bad input, refused before anything runs.
+    // A case the solver cannot build and an output that cannot be written are bad input,
+    // refused before anything is written.
+    let sim = Simulation::new(&case).map_err(|e| bad_case(&args.case.case, e))?;
     let log = LogWriter::create(&out, args.force, &case, info)
         .map_err(|e| Refused::BadInput(format!("--out: {e}")))?;
     let opts = RunOptions {
         stop: &stop,
         progress,
     };
-    let r = run_with_log(&case, &opts, log);
+    let r = run_with_log(sim, &opts, log);
     let rate = r.particles as f64 * r.steps as f64 / r.wall_seconds.max(1e-9);
     let ended = match &r.outcome {
         Outcome::Finished => {

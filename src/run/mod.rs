@@ -14,7 +14,6 @@ use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
-use crate::case::Case;
 use crate::integrator::Instability;
 use crate::log::messages;
 use crate::log::writer::{LogError, LogWriter, RunStatus};
@@ -59,22 +58,22 @@ pub struct RunReport {
     pub wall_seconds: f64,
 }
 
-/// Run a validated case to its end, a signal, or an instability, logging to `log` (created by
-/// the caller, so an output that cannot be written is refused before anything runs). Never
+/// Run a built simulation to its case's end, a signal, or an instability, logging to `log`
+/// (both made by the caller, so a case the solver cannot build and an output that cannot be
+/// written are refused before anything runs). Never
 /// fails: a write error mid-run stops the run and is reported as [`Outcome::LogFailed`] (what
 /// was flushed before it stays readable).
 pub fn run_with_log<W: Write + Seek>(
-    case: &Case,
+    mut sim: Simulation,
     opts: &RunOptions,
     mut log: LogWriter<W>,
 ) -> RunReport {
     let started = Instant::now();
     let path = log.path().to_path_buf();
-    let mut sim = Simulation::new(case);
     let mut out = Sampler::new(&mut sim);
-    let mut clocks = Clocks::new(&case.output);
-    let bar = ProgressView::new(opts.progress, case.duration);
-    let duration = case.duration;
+    let mut clocks = Clocks::new(&sim.case.output);
+    let bar = ProgressView::new(opts.progress, sim.case.duration);
+    let duration = sim.case.duration;
     let log_failed = |e: LogError, log: &LogWriter<W>| Outcome::LogFailed {
         message: e.to_string(),
         flushed_t: log.flushed_t(),
@@ -187,6 +186,7 @@ pub fn signal_name(sig: i32) -> &'static str {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::case::Case;
     use crate::log::writer::RunInfo;
     use std::cell::RefCell;
     use std::io;
@@ -258,7 +258,8 @@ mod tests {
             stop: &stop,
             progress: Progress::Quiet,
         };
-        (run_with_log(case, &opts, log), bytes)
+        let sim = Simulation::new(case).unwrap();
+        (run_with_log(sim, &opts, log), bytes)
     }
 
     /// The disk fills mid-run: the run stops with the OS error, no panic, and every message up
