@@ -8,6 +8,17 @@
 //! Both methods solve Z_j = A e^{−ikx_j} + B e^{ikx_j}: two gauges determine A and B exactly
 //! (Goda & Suzuki), more gauges in the least-squares sense (Mansard & Funke). The same normal
 //! equations serve both.
+//!
+//! [`analyse`] is the reflection part of `report`: it picks the gauges and the window in which
+//! incident and reflected waves are both present, fits each gauge there and separates them.
+
+use std::f64::consts::PI;
+
+use wavetank::theory::WaveTheory;
+
+use crate::fit;
+use crate::report::gauges::{far_gauges, in_window, MAX_DRY_FRACTION};
+use crate::report::{GaugeSeries, ReflectionOut};
 
 /// A complex number, only as much as this module needs.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -91,7 +102,7 @@ pub fn separate(x: &[f64], z: &[C], k: f64) -> Result<Separation, String> {
     let method = if n == 2 {
         // Goda & Suzuki: the determinant 4 sin²(kΔx) vanishes at Δx = λ/2 multiples; they ask
         // for 0.05 λ < Δx < 0.45 λ.
-        let lambda = 2.0 * std::f64::consts::PI / k;
+        let lambda = 2.0 * PI / k;
         let dx = (x[1] - x[0]).abs() / lambda;
         let frac = dx - (dx / 0.5).floor() * 0.5;
         if !(0.05..=0.45).contains(&frac) {
@@ -137,10 +148,136 @@ pub fn separate(x: &[f64], z: &[C], k: f64) -> Result<Separation, String> {
     })
 }
 
+/// Incident and reflected waves in the reflection window (DESIGN.md §5), by Goda & Suzuki
+/// (1976) with two gauges or Mansard & Funke (1980) with three or more.
+pub fn analyse(
+    series: &[GaugeSeries],
+    theory: &Result<WaveTheory, String>,
+    x_reflect: Option<f64>,
+    depth: Option<f64>,
+    measured_wavelength: Option<f64>,
+) -> ReflectionOut {
+    let mut out = ReflectionOut::default();
+    let th = match theory {
+        Ok(th) => th,
+        Err(e) => {
+            out.reason = Some(e.clone());
+            return out;
+        }
+    };
+    let Some(xr) = x_reflect else {
+        out.reason =
+            Some("the case gives no tank length, so the reflection time is unknown".into());
+        return out;
+    };
+    let cand: Vec<(f64, &GaugeSeries)> = series
+        .iter()
+        .filter(|s| !s.t.is_empty())
+        .filter_map(|s| Some((s.x?, s)))
+        .collect();
+    let cand = far_gauges(cand, depth);
+    if cand.len() < 2 {
+        out.reason = Some(format!(
+            "needs at least two gauges with data and a position (has {})",
+            cand.len()
+        ));
+        return out;
+    }
+    // The common window of a set of gauges: incident and reflected waves at all of them.
+    let window = |set: &[(f64, &GaugeSeries)]| {
+        let mut t0 = f64::NEG_INFINITY;
+        let mut t1 = f64::INFINITY;
+        let mut data_end = f64::INFINITY;
+        for (x, s) in set {
+            let (a, b) = th.reflection_window(*x, xr);
+            t0 = t0.max(a);
+            t1 = t1.min(b);
+            data_end = data_end.min(s.t[s.t.len() - 1]);
+        }
+        (t0, t1, data_end)
+    };
+    // Gauges near the flap see the reflected wave latest and the re-reflected one soonest, so
+    // with many gauges their common window can vanish: keep the most gauges, farthest first,
+    // whose common window holds two periods (all of them when that works).
+    let mut cand = cand;
+    cand.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let n = (2..=cand.len())
+        .rev()
+        .find(|&n| {
+            let (t0, t1, end) = window(&cand[..n]);
+            t1.min(end) - t0 >= 2.0 * th.period
+        })
+        .unwrap_or(cand.len());
+    cand.truncate(n);
+    cand.reverse();
+    let (t0, t1, data_end) = window(&cand);
+    let t1c = t1.min(data_end);
+    out.window = Some([t0, t1c]);
+    if t1c - t0 < 2.0 * th.period {
+        out.reason = Some(if t1 - t0 < 2.0 * th.period {
+            format!(
+                "the window with incident and reflected waves together, [{t0:.3}, {t1:.3}] s, holds less \
+                 than two periods: the gauges are too close to the flap for this tank"
+            )
+        } else {
+            format!(
+                "the run is too short for a reflection analysis: it needs data from {t0:.3} to at least \
+                 {:.3} s (two periods), the gauges end at {data_end:.3} s",
+                t0 + 2.0 * th.period
+            )
+        });
+        return out;
+    }
+    let (k, source) = match measured_wavelength {
+        Some(l) if ((2.0 * PI / l) / th.k - 1.0).abs() < 0.1 => {
+            (2.0 * PI / l, "measured wavelength")
+        }
+        _ => (th.k, "linear dispersion"),
+    };
+    let mut xs = Vec::new();
+    let mut zs = Vec::new();
+    let mut names = Vec::new();
+    let mut skipped = Vec::new();
+    for (x, s) in &cand {
+        let (ts, ys, dry) = in_window(&s.t, &s.eta, t0, t1c);
+        if dry as f64 > MAX_DRY_FRACTION * (ts.len() + dry) as f64 {
+            skipped.push(format!("{} (dry)", s.name));
+            continue;
+        }
+        match fit::fit_harmonics(&ts, &ys, th.sigma, 2) {
+            Some(f) => {
+                xs.push(*x);
+                zs.push(C::new(f.harmonics[0].c, -f.harmonics[0].s));
+                names.push(s.name.clone());
+            }
+            None => skipped.push(format!("{} (fit failed)", s.name)),
+        }
+    }
+    out.k_used = Some(k);
+    out.k_source = Some(source.into());
+    out.gauges = names;
+    match separate(&xs, &zs, k) {
+        Ok(sep) => {
+            out.coefficient = Some(sep.coefficient());
+            out.incident_height = Some(2.0 * sep.incident.abs());
+            out.reflected_height = Some(2.0 * sep.reflected.abs());
+            out.method = Some(sep.method.label().into());
+            out.misfit = Some(sep.misfit);
+        }
+        Err(e) => {
+            out.reason = Some(if skipped.is_empty() {
+                e
+            } else {
+                format!("{e}; left out: {}", skipped.join(", "))
+            })
+        }
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
-    use std::f64::consts::PI;
 
     fn gauges(xs: &[f64], k: f64, a: C, b: C) -> Vec<C> {
         xs.iter()

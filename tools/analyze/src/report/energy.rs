@@ -1,0 +1,110 @@
+//! The energy budget from `/energy` (flap work, change of the total, what was dissipated, mass
+//! drift), over the whole record and after the flap's ramp, and the flap work from `/flap`.
+
+use wavetank::messages::{self, Energy, Flap};
+
+use crate::case_info;
+use crate::log_reader::Log;
+
+use super::output::EnergyOut;
+
+/// Linear interpolation of an `/energy` term at time `t` (inside the series).
+fn energy_at(v: &[Energy], t: f64, f: fn(&Energy) -> f64) -> f64 {
+    let i = v.partition_point(|e| e.t <= t);
+    if i == 0 {
+        return f(&v[0]);
+    }
+    if i == v.len() {
+        return f(&v[v.len() - 1]);
+    }
+    let (a, b) = (&v[i - 1], &v[i]);
+    if b.t <= a.t {
+        return f(a);
+    }
+    let w = (t - a.t) / (b.t - a.t);
+    f(a) + w * (f(b) - f(a))
+}
+
+/// The after-ramp budget: from t = ramp over the largest whole number of flap periods the
+/// record holds (terms interpolated linearly between `/energy` samples).
+fn after_ramp_budget(out: &mut EnergyOut, v: &[Energy], flap: Option<case_info::Flap>) {
+    let Some(flap) = flap else {
+        out.after_ramp_reason = Some("the case has no wavemaker, so there is no ramp".into());
+        return;
+    };
+    if flap.period.is_nan() || flap.period <= 0.0 {
+        out.after_ramp_reason = Some("the flap period is not positive".into());
+        return;
+    }
+    let (first, last) = (v[0].t, v[v.len() - 1].t);
+    let t0 = flap.ramp.max(first);
+    let n = ((last - t0) / flap.period + 1e-9).floor();
+    if n < 1.0 {
+        out.after_ramp_reason = Some(format!(
+            "the record ends at {last:.3} s, less than one flap period ({} s) after the ramp ends at {t0:.3} s",
+            flap.period
+        ));
+        return;
+    }
+    let t1 = t0 + n * flap.period;
+    let work = energy_at(v, t1, |e| e.flap_work) - energy_at(v, t0, |e| e.flap_work);
+    let change = energy_at(v, t1, |e| e.total) - energy_at(v, t0, |e| e.total);
+    out.after_ramp_window = Some([t0, t1]);
+    out.after_ramp_periods = Some(n as usize);
+    out.after_ramp_flap_work = Some(work);
+    out.after_ramp_total_change = Some(change);
+    out.after_ramp_dissipated = Some(work - change);
+    out.after_ramp_dissipated_pct_of_flap_work =
+        (work.abs() > 0.0).then(|| 100.0 * (work - change) / work);
+    out.before_ramp_dissipated =
+        Some(energy_at(v, t0, |e| e.flap_work) - (energy_at(v, t0, |e| e.total) - v[0].total));
+}
+
+pub(super) fn analyse(log: &Log, flap: Option<case_info::Flap>) -> (EnergyOut, Vec<Energy>) {
+    let mut out = EnergyOut::default();
+    let mut series = Vec::new();
+    match log.channel(messages::TOPIC_ENERGY) {
+        None => out.reason = Some("the log has no /energy channel".into()),
+        Some(ch) => match ch.decode::<Energy>() {
+            Err(e) => out.reason = Some(e),
+            Ok(v) if v.is_empty() => {
+                out.reason = Some("the /energy channel holds no messages".into())
+            }
+            Ok(v) => {
+                let (a, b) = (&v[0], &v[v.len() - 1]);
+                out.samples = v.len();
+                out.t_end = Some(b.t);
+                out.flap_work = Some(b.flap_work);
+                out.total_change = Some(b.total - a.total);
+                let diss = b.flap_work - (b.total - a.total);
+                out.dissipated = Some(diss);
+                out.dissipated_pct_of_flap_work =
+                    (b.flap_work.abs() > 0.0).then(|| 100.0 * diss / b.flap_work);
+                out.mass_initial = Some(a.mass);
+                out.mass_final = Some(b.mass);
+                out.mass_drift_pct = (a.mass != 0.0).then(|| 100.0 * (b.mass - a.mass) / a.mass);
+                after_ramp_budget(&mut out, &v, flap);
+                series = v;
+            }
+        },
+    }
+    match log.channel(messages::TOPIC_FLAP) {
+        None => out.flap_reason = Some("the log has no /flap channel".into()),
+        Some(ch) => match ch.decode::<Flap>() {
+            Err(e) => out.flap_reason = Some(e),
+            Ok(v) if v.len() < 2 => {
+                out.flap_reason = Some("the /flap channel holds fewer than two messages".into())
+            }
+            Ok(v) => {
+                let work: f64 = v
+                    .windows(2)
+                    .map(|w| 0.5 * (w[0].power + w[1].power) * (w[1].t - w[0].t))
+                    .sum();
+                let dur = v[v.len() - 1].t - v[0].t;
+                out.flap_work_from_power = Some(work);
+                out.flap_mean_power = (dur > 0.0).then(|| work / dur);
+            }
+        },
+    }
+    (out, series)
+}
