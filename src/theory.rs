@@ -105,6 +105,20 @@ pub fn flap_height_over_stroke_shallow(kh: f64) -> f64 {
     kh / 2.0
 }
 
+/// Where the waves are first reflected (DESIGN.md §5): the beach toe, the absorber start or the
+/// end wall at `length`, whichever comes first. `Case::reflect_x` and the analyzer's case
+/// reader both mean this point.
+pub fn reflection_x(length: f64, beach_toe: Option<f64>, absorber_start: Option<f64>) -> f64 {
+    let mut x = length;
+    if let Some(toe) = beach_toe {
+        x = x.min(toe);
+    }
+    if let Some(start) = absorber_start {
+        x = x.min(start);
+    }
+    x
+}
+
 /// The numbers of linear theory for a case's flap, or `None` without a wavemaker.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WaveTheory {
@@ -175,10 +189,22 @@ impl WaveTheory {
 
     /// Analysis window at a gauge at `x` (DESIGN.md §5): from when the front has arrived
     /// (ramp + x/c_g + two periods) to when the front reflected at `x_reflect` returns.
+    /// [`WaveTheory::developed_reach`] is the same window read as a range of x.
     pub fn gauge_window(&self, x: f64, x_reflect: f64) -> (f64, f64) {
         let t0 = self.ramp + x / self.group_velocity + 2.0 * self.period;
         let t1 = (2.0 * x_reflect - x) / self.group_velocity;
         (t0, t1)
+    }
+
+    /// How far along the tank the wave is developed and unreflected at time `t`: the largest x
+    /// (up to `x_reflect`) whose [`gauge_window`](WaveTheory::gauge_window) holds `t`, i.e.
+    /// before the settled front, ramp + x/c_g + two periods, and before the front reflected at
+    /// `x_reflect`, (2 x_reflect − x)/c_g. A profile of the surface at `t` shows the wave the
+    /// gauges would measure on x < this reach.
+    pub fn developed_reach(&self, t: f64, x_reflect: f64) -> f64 {
+        let front = (t - self.ramp - 2.0 * self.period) * self.group_velocity;
+        let back = 2.0 * x_reflect - t * self.group_velocity;
+        x_reflect.min(front).min(back)
     }
 
     /// Reflection-analysis window at `x`: incident and reflected waves both present, before
@@ -245,6 +271,33 @@ mod tests {
         assert!(
             (flap_height_over_stroke(kh) / flap_height_over_stroke_shallow(kh) - 1.0).abs() < 1e-3
         );
+    }
+
+    #[test]
+    fn developed_reach_is_the_gauge_window_read_along_x() {
+        let th = WaveTheory::from_parts(1.2, 0.02, 1.0, 0.3, STANDARD_GRAVITY);
+        let xr = 14.0;
+        for i in 1..40 {
+            let x = 0.35 * i as f64;
+            let (t0, t1) = th.gauge_window(x, xr);
+            for j in 0..120 {
+                let t = 0.25 * j as f64;
+                // Away from the window's edges, where rounding may fall either way.
+                if (t - t0).abs() > 1e-9 && (t - t1).abs() > 1e-9 {
+                    let inside = t > t0 && t < t1;
+                    assert_eq!(inside, x < th.developed_reach(t, xr), "x {x}, t {t}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn reflection_x_is_the_first_of_end_wall_beach_and_absorber() {
+        assert_eq!(reflection_x(14.0, None, None), 14.0);
+        assert_eq!(reflection_x(14.0, Some(10.0), None), 10.0);
+        assert_eq!(reflection_x(14.0, None, Some(12.0)), 12.0);
+        assert_eq!(reflection_x(14.0, Some(10.0), Some(9.0)), 9.0);
+        assert_eq!(reflection_x(14.0, Some(15.0), Some(16.0)), 14.0);
     }
 
     #[test]

@@ -111,13 +111,16 @@ impl CaseInfo {
         }
     }
 
-    /// Where the waves first reflect (DESIGN.md §5): the beach toe, the absorber start or the
-    /// end wall, whichever comes first.
+    /// Where the waves first reflect: [`theory::reflection_x`]. A record without a tank length
+    /// (an old or converted log) still bounds it by the beach toe or the absorber start, since
+    /// the end wall can only lie beyond them; with none of the three it is unknown.
     pub fn x_reflect(&self) -> Option<f64> {
-        [self.length, self.beach_toe, self.absorber_start]
-            .into_iter()
-            .flatten()
-            .reduce(f64::min)
+        let bound = self.length.or(self.beach_toe).or(self.absorber_start)?;
+        Some(theory::reflection_x(
+            bound,
+            self.beach_toe,
+            self.absorber_start,
+        ))
     }
 
     /// Linear theory of the flap, or why there is none.

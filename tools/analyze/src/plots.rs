@@ -14,7 +14,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use wavetank::theory;
 
-use crate::report::Analysis;
+use crate::report::{Analysis, Eq17Fit};
 
 type DrawResult = Result<(), Box<dyn StdError>>;
 
@@ -182,7 +182,13 @@ fn gauge_plot(
 
 fn surface_plot(root: &DrawingArea<SVGBackend, Shift>, a: &Analysis) -> DrawResult {
     let s = a.surface_snapshot.as_ref().ok_or("no surface snapshot")?;
-    let (k, sigma, amp, phase, mean) = a.eq17_fit.ok_or("no Eq. 17 fit")?;
+    let Eq17Fit {
+        k,
+        sigma,
+        amplitude: amp,
+        phase,
+        mean,
+    } = a.eq17_fit.ok_or("no Eq. 17 fit")?;
     let (x0, x1) = (s.x[0], s.x[s.x.len() - 1].max(s.x[0] + 1e-9));
     let (y0, y1) = range(
         s.eta

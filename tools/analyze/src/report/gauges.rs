@@ -57,15 +57,15 @@ pub(super) fn analyse(
                 continue;
             }
         };
-        let (out, win, fit) = analyse_gauge(&name, x, &t, &eta, theory, x_reflect, window);
-        gauges_out.push(out);
+        let g = analyse_gauge(&name, x, &t, &eta, theory, x_reflect, window);
+        gauges_out.push(g.out);
         series.push(GaugeSeries {
             name,
             x,
             t,
             eta,
-            window: win,
-            fit,
+            window: g.window,
+            fit: g.fit,
         });
     }
     (gauges_out, series)
@@ -95,7 +95,17 @@ pub(crate) fn in_window(
     (ts, ys, dry)
 }
 
-#[allow(clippy::type_complexity)]
+/// One gauge's entry in the report, the window it was analysed in and the harmonic fit there
+/// (`None` where the analysis stopped, with the reason in `out`).
+struct GaugeAnalysis {
+    out: GaugeOut,
+    window: Option<(f64, f64)>,
+    fit: Option<HarmonicFit>,
+}
+
+/// One gauge in its window: the `--window` override, else the case's gauge window (DESIGN.md
+/// §5), else without a theory the whole record at the spectral-peak frequency; then the dry
+/// check, the harmonic fit, the zero up-crossings and the errors against theory.
 fn analyse_gauge(
     name: &str,
     x: Option<f64>,
@@ -104,7 +114,7 @@ fn analyse_gauge(
     theory: &Result<WaveTheory, String>,
     x_reflect: Option<f64>,
     window: Option<(f64, f64)>,
-) -> (GaugeOut, Option<(f64, f64)>, Option<HarmonicFit>) {
+) -> GaugeAnalysis {
     let mut out = GaugeOut {
         name: name.to_string(),
         x,
@@ -120,7 +130,11 @@ fn analyse_gauge(
     }
     let fail = |mut out: GaugeOut, why: String, w: Option<(f64, f64)>| {
         out.reason = Some(why);
-        (out, w, None)
+        GaugeAnalysis {
+            out,
+            window: w,
+            fit: None,
+        }
     };
     if t.is_empty() {
         return fail(out, "the gauge channel holds no messages".into(), None);
@@ -238,7 +252,11 @@ fn analyse_gauge(
         out.height_error_shallow_pct = pct(2.0 * h1.amplitude, th.height_shallow);
         out.period_error_pct = out.period.and_then(|p| pct(p, th.period));
     }
-    (out, win, Some(f))
+    GaugeAnalysis {
+        out,
+        window: win,
+        fit: Some(f),
+    }
 }
 
 /// Gauges far enough from the flap for reflection and decay fits, when at least two remain.

@@ -26,7 +26,7 @@ use crate::reflection;
 pub use crate::dam_break::DamBreakOut;
 pub use command::run;
 pub use output::{
-    Analysis, DecayOut, EnergyOut, Eq17Out, GaugeOut, GaugeSeries, ReflectionOut, Report,
+    Analysis, DecayOut, EnergyOut, Eq17Fit, Eq17Out, GaugeOut, GaugeSeries, ReflectionOut, Report,
     SurfaceSnapshot, TheoryOut, WavelengthOut,
 };
 pub use table::table;
@@ -84,12 +84,12 @@ pub fn analyse(log: &Log, window: Option<(f64, f64)>) -> Analysis {
         .or(theory.as_ref().ok().map(|t| t.wavelength));
     let reflection = reflection::analyse(&series, &theory, x_reflect, depth, wavelength.measured);
     let decay = decay::analyse(&gauges_out, depth, lambda_best);
-    let (eq17, surface_wl, eq17_fit, snapshot) =
-        surface::analyse(log, &theory, x_reflect, depth, window);
+    let surface = surface::analyse(log, &theory, x_reflect, depth, window);
+    let eq17 = surface.eq17;
     let mut wavelength = wavelength;
-    wavelength.surface_measured = surface_wl.0;
-    wavelength.surface_error_pct = surface_wl.1;
-    wavelength.surface_reason = surface_wl.2;
+    wavelength.surface_measured = surface.wavelength.measured;
+    wavelength.surface_error_pct = surface.wavelength.error_pct;
+    wavelength.surface_reason = surface.wavelength.reason;
     let (energy_out, energy) = energy::analyse(log, case.as_ref().and_then(|c| c.wavemaker));
     let dam_break = dam_break::analyse(log, case.as_ref());
     // Channels whose messages do not match their schema are skipped (with their reason); say so
@@ -122,8 +122,8 @@ pub fn analyse(log: &Log, window: Option<(f64, f64)>) -> Analysis {
         },
         theory: theory.ok(),
         gauges: series,
-        eq17_fit,
-        surface_snapshot: snapshot,
+        eq17_fit: surface.fit,
+        surface_snapshot: surface.snapshot,
         energy,
     }
 }

@@ -217,12 +217,22 @@ pub struct SurfaceSnapshot {
     pub valid: (f64, f64),
 }
 
+/// The Eq. (17) fit of the `/surface` profiles at the theory's k and σ:
+/// η ≈ mean + amplitude · cos(k x − σ t − phase).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Eq17Fit {
+    pub k: f64,
+    pub sigma: f64,
+    pub amplitude: f64,
+    pub phase: f64,
+    pub mean: f64,
+}
+
 pub struct Analysis {
     pub report: Report,
     pub theory: Option<WaveTheory>,
     pub gauges: Vec<GaugeSeries>,
-    /// Eq. (17) fit: (k, σ, a, phase, mean) with η ≈ mean + a cos(kx − σt − phase).
-    pub eq17_fit: Option<(f64, f64, f64, f64, f64)>,
+    pub eq17_fit: Option<Eq17Fit>,
     pub surface_snapshot: Option<SurfaceSnapshot>,
     pub energy: Vec<Energy>,
 }

@@ -10,25 +10,45 @@ use crate::fit;
 use crate::log_reader::Log;
 
 use super::gauges::EVANESCENT_DEPTHS;
-use super::output::{pct, Eq17Out, SurfaceSnapshot};
+use super::output::{pct, Eq17Fit, Eq17Out, SurfaceSnapshot};
 
-#[allow(clippy::type_complexity)]
+/// What the surface analysis gives the report and the figures.
+pub(super) struct SurfaceAnalysis {
+    pub eq17: Eq17Out,
+    pub wavelength: SurfaceWavelength,
+    pub fit: Option<Eq17Fit>,
+    /// The profile with the longest fitted stretch, for the figure.
+    pub snapshot: Option<SurfaceSnapshot>,
+}
+
+/// The wavelength whose k minimises the Eq. (17) residual, its error against linear theory,
+/// or why there is none; reported under `wavelength.surface_*`.
+#[derive(Default)]
+pub(super) struct SurfaceWavelength {
+    pub measured: Option<f64>,
+    pub error_pct: Option<f64>,
+    pub reason: Option<String>,
+}
+
 pub(super) fn analyse(
     log: &Log,
     theory: &Result<WaveTheory, String>,
     x_reflect: Option<f64>,
     depth: Option<f64>,
     window: Option<(f64, f64)>,
-) -> (
-    Eq17Out,
-    (Option<f64>, Option<f64>, Option<String>),
-    Option<(f64, f64, f64, f64, f64)>,
-    Option<SurfaceSnapshot>,
-) {
+) -> SurfaceAnalysis {
     let mut eq = Eq17Out::default();
     let fail = |mut eq: Eq17Out, why: String| {
         eq.reason = Some(why.clone());
-        (eq, (None, None, Some(why)), None, None)
+        SurfaceAnalysis {
+            eq17: eq,
+            wavelength: SurfaceWavelength {
+                reason: Some(why),
+                ..Default::default()
+            },
+            fit: None,
+            snapshot: None,
+        }
     };
     let Some(ch) = log.channel(messages::TOPIC_SURFACE) else {
         return fail(eq, "the log has no /surface channel".into());
@@ -45,20 +65,18 @@ pub(super) fn analyse(
         return fail(eq, "the case gives no tank length or depth".into());
     };
     // Points (x, t, η) where the wave is developed and unreflected (the gauge window of §5
-    // read as a range of x at each time), away from the flap's evanescent modes.
+    // read as a range of x at each time, `developed_reach`), away from the flap's evanescent
+    // modes; with `--window`, every x up to the reflection point inside that window.
     let x_lo = EVANESCENT_DEPTHS * h;
     let mut pts: Vec<(f64, f64, f64)> = Vec::new();
     let mut used = 0;
-    let mut best: Option<(f64, usize)> = None;
+    // The profile with the longest stretch: (its length, its index, where it ends).
+    let mut best: Option<(f64, usize, f64)> = None;
     for (i, p) in profiles.iter().enumerate() {
         let (lo, hi) = match window {
             Some((a, b)) if p.t >= a && p.t <= b => (x_lo, xr),
             Some(_) => continue,
-            None => {
-                let front = (p.t - th.ramp - 2.0 * th.period) * th.group_velocity;
-                let back = 2.0 * xr - p.t * th.group_velocity;
-                (x_lo, xr.min(front).min(back))
-            }
+            None => (x_lo, th.developed_reach(p.t, xr)),
         };
         if hi <= lo {
             continue;
@@ -75,7 +93,7 @@ pub(super) fn analyse(
         if pts.len() > before {
             used += 1;
             if best.is_none_or(|b| hi - lo > b.0) {
-                best = Some((hi - lo, i));
+                best = Some((hi - lo, i, hi));
             }
         }
     }
@@ -142,12 +160,13 @@ pub(super) fn analyse(
             bi = i;
         }
     }
-    let surface = if bi == 0 || bi == n {
-        (
-            None,
-            None,
-            Some("the surface residual has no minimum within ±40 % of the theory k".to_string()),
-        )
+    let wavelength = if bi == 0 || bi == n {
+        SurfaceWavelength {
+            reason: Some(
+                "the surface residual has no minimum within ±40 % of the theory k".to_string(),
+            ),
+            ..Default::default()
+        }
     } else {
         let step = (k_hi - k_lo) / n as f64;
         let (mut lo, mut hi) = (k_lo + (bi - 1) as f64 * step, k_lo + (bi + 1) as f64 * step);
@@ -165,16 +184,14 @@ pub(super) fn analyse(
         eq.rms_relative_measured_k =
             fit_k(k_best).and_then(|(a3, _, _, r3)| (a3 > 0.0).then(|| r3 / a3));
         let l = 2.0 * PI / k_best;
-        (Some(l), pct(l, th.wavelength), None)
+        SurfaceWavelength {
+            measured: Some(l),
+            error_pct: pct(l, th.wavelength),
+            reason: None,
+        }
     };
-    let snapshot = best.map(|(_, i)| {
+    let snapshot = best.map(|(_, i, hi)| {
         let p = &profiles[i];
-        let hi = match window {
-            Some(_) => xr,
-            None => xr
-                .min((p.t - th.ramp - 2.0 * th.period) * th.group_velocity)
-                .min(2.0 * xr - p.t * th.group_velocity),
-        };
         SurfaceSnapshot {
             t: p.t,
             x: (0..p.eta.len()).map(|j| p.x0 + j as f64 * p.dx).collect(),
@@ -182,10 +199,16 @@ pub(super) fn analyse(
             valid: (x_lo, hi),
         }
     });
-    (
-        eq,
-        surface,
-        Some((th.k, th.sigma, a, phase, mean)),
+    SurfaceAnalysis {
+        eq17: eq,
+        wavelength,
+        fit: Some(Eq17Fit {
+            k: th.k,
+            sigma: th.sigma,
+            amplitude: a,
+            phase,
+            mean,
+        }),
         snapshot,
-    )
+    }
 }
