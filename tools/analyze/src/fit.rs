@@ -303,27 +303,46 @@ pub fn spectral_peak(t: &[f64], y: &[f64]) -> Option<f64> {
         return None;
     }
     // Golden-section refinement of the peak on [f − step, f + step].
+    let lo = (best.0 - step).max(f_lo * 0.5);
+    Some(golden_section_max(
+        |f| power(t, &d, 2.0 * PI * f),
+        lo,
+        best.0 + step,
+        60,
+    ))
+}
+
+/// The maximum of a function that is unimodal on `[a, b]`, by golden-section search: each of
+/// the `iterations` steps keeps the part of the bracket holding the larger of two interior
+/// values and evaluates `f` once more, shrinking the bracket by the golden ratio. Returns the
+/// midpoint of the last bracket. The caller brackets the peak (say from a grid search).
+pub fn golden_section_max(f: impl Fn(f64) -> f64, a: f64, b: f64, iterations: usize) -> f64 {
     let g = 0.5 * (5f64.sqrt() - 1.0);
-    let (mut a, mut b) = ((best.0 - step).max(f_lo * 0.5), best.0 + step);
+    let (mut a, mut b) = (a, b);
     let mut c = b - g * (b - a);
     let mut e = a + g * (b - a);
-    let (mut pc, mut pe) = (power(t, &d, 2.0 * PI * c), power(t, &d, 2.0 * PI * e));
-    for _ in 0..60 {
-        if pc > pe {
+    let (mut fc, mut fe) = (f(c), f(e));
+    for _ in 0..iterations {
+        if fc > fe {
             b = e;
             e = c;
-            pe = pc;
+            fe = fc;
             c = b - g * (b - a);
-            pc = power(t, &d, 2.0 * PI * c);
+            fc = f(c);
         } else {
             a = c;
             c = e;
-            pc = pe;
+            fc = fe;
             e = a + g * (b - a);
-            pe = power(t, &d, 2.0 * PI * e);
+            fe = f(e);
         }
     }
-    Some(0.5 * (a + b))
+    0.5 * (a + b)
+}
+
+/// The minimum of a function that is unimodal on `[a, b]`: [`golden_section_max`] of −f.
+pub fn golden_section_min(f: impl Fn(f64) -> f64, a: f64, b: f64, iterations: usize) -> f64 {
+    golden_section_max(|x| -f(x), a, b, iterations)
 }
 
 /// Least-squares straight line `y ≈ a + b x`: (a, b).
@@ -379,6 +398,17 @@ mod tests {
         let (t, y) = wave(1500, 0.01, 0.02, 1.1, 0.3);
         let f = spectral_peak(&t, &y).unwrap();
         assert!((f * 1.1 - 1.0).abs() < 2e-3, "{}", 1.0 / f);
+    }
+
+    #[test]
+    fn golden_section_finds_the_extremum_inside_the_bracket() {
+        let x = golden_section_max(|x| -(x - 0.3).powi(2), 0.0, 1.0, 60);
+        assert!((x - 0.3).abs() < 1e-7, "max at {x}");
+        let x = golden_section_min(|x| (x - 2.0).powi(2) + 5.0, 1.5, 2.8, 60);
+        assert!((x - 2.0).abs() < 1e-7, "min at {x}");
+        // A monotone function: the search runs to the end of the bracket that is best.
+        let x = golden_section_max(|x| x, 0.0, 1.0, 60);
+        assert!((x - 1.0).abs() < 1e-9, "max at {x}");
     }
 
     #[test]

@@ -169,18 +169,12 @@ pub(super) fn analyse(
         }
     } else {
         let step = (k_hi - k_lo) / n as f64;
-        let (mut lo, mut hi) = (k_lo + (bi - 1) as f64 * step, k_lo + (bi + 1) as f64 * step);
-        let g = 0.5 * (5f64.sqrt() - 1.0);
-        for _ in 0..50 {
-            let c = hi - g * (hi - lo);
-            let d = lo + g * (hi - lo);
-            if resid(c) < resid(d) {
-                hi = d;
-            } else {
-                lo = c;
-            }
-        }
-        let k_best = 0.5 * (lo + hi);
+        let k_best = fit::golden_section_min(
+            resid,
+            k_lo + (bi - 1) as f64 * step,
+            k_lo + (bi + 1) as f64 * step,
+            50,
+        );
         eq.rms_relative_measured_k =
             fit_k(k_best).and_then(|(a3, _, _, r3)| (a3 > 0.0).then(|| r3 / a3));
         let l = 2.0 * PI / k_best;
