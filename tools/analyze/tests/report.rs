@@ -371,3 +371,61 @@ fn a_dry_gauge_gets_a_reason_and_the_others_carry_on() {
     assert_eq!(r["reflection"]["gauges"], serde_json::json!(["W1", "W2"]));
     assert!((num(&r, "/reflection/coefficient") - s.r).abs() < 0.02);
 }
+
+/// Without a wavemaker there is no theory k to unwrap the gauges' phases against, so the
+/// analyzer takes the dispersion k of the fitted frequency, which depends on gravity: it must be
+/// the case's `physics.gravity`, not the standard 9.81. Two gauges two wavelengths apart record
+/// the same wave, so only that guide tells how many wavelengths lie between them. Here (g = 4,
+/// h = 0.3 m, T = 1.5 s) the guide at g = 9.81 is 0.55 of the true k and would count one
+/// wavelength, reporting twice the true one.
+#[test]
+fn without_a_wavemaker_the_phases_unwrap_with_the_case_gravity() {
+    use std::f64::consts::PI;
+    use wavetank::messages::{self, Gauge};
+    let dir = scratch("report_gravity");
+    let log = dir.join("gravity.mcap");
+    let (gravity, depth, period, a) = (4.0, 0.3, 1.5, 0.01);
+    let sigma = 2.0 * PI / period;
+    let k = wavetank::theory::wavenumber(sigma, depth, gravity);
+    let lambda = 2.0 * PI / k;
+    let x1 = 1.0;
+    let s = Synthetic {
+        depth,
+        gauges: vec![("W1".into(), x1), ("W2".into(), x1 + 2.0 * lambda)],
+        ..Synthetic::default()
+    };
+    let mut case = case_json(&s);
+    case["physics"]["gravity"] = serde_json::json!(gravity);
+    case["wavemaker"] = Value::Null;
+    let mut w = LogWriter::create(&log);
+    w.case(&case);
+    for (name, x) in &s.gauges {
+        w.channel::<Gauge>(&messages::gauge_topic(name), &[("x", format!("{x}"))]);
+    }
+    let rate = 50.0;
+    for i in 0..=(20.0 * rate) as usize {
+        let t = i as f64 / rate;
+        // η = a cos(kx − σt) at x1, and so also at x1 + 2λ.
+        let eta = a * (k * x1 - sigma * t).cos();
+        for (name, _) in &s.gauges {
+            w.write(
+                &messages::gauge_topic(name),
+                t,
+                &Gauge { t, eta: Some(eta) },
+            );
+        }
+    }
+    w.finish();
+    let r = report_json(&log, &[]);
+    assert!(r["theory"]["reason"].is_string(), "no wavemaker, no theory");
+    assert!(
+        r["wavelength"]["reason"].is_null(),
+        "{}",
+        r["wavelength"]["reason"]
+    );
+    let measured = num(&r, "/wavelength/measured");
+    assert!(
+        rel(measured, lambda) < 1e-9,
+        "measured {measured} m, the g = {gravity} wavelength is {lambda} m"
+    );
+}

@@ -78,7 +78,7 @@ pub fn analyse(log: &Log, window: Option<(f64, f64)>) -> Analysis {
         warnings.push("the log has no /gauges/* channel".into());
     }
 
-    let wavelength = wavelength::from_phases(&gauges_out, &series, &theory, depth);
+    let wavelength = wavelength::from_phases(&gauges_out, &series, &theory, case.as_ref());
     let lambda_best = wavelength
         .measured
         .or(theory.as_ref().ok().map(|t| t.wavelength));

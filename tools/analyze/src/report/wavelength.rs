@@ -5,6 +5,7 @@ use std::f64::consts::PI;
 
 use wavetank::theory::{self, WaveTheory};
 
+use crate::case_info::CaseInfo;
 use crate::fit;
 
 use super::output::{pct, GaugeOut, GaugeSeries, WavelengthOut};
@@ -12,12 +13,12 @@ use super::output::{pct, GaugeOut, GaugeSeries, WavelengthOut};
 /// Wavelength from the first-harmonic phase against gauge position: for a progressive wave
 /// η = a cos(σt − kx − θ) the fitted phase is φ(x) = kx + θ, so k is the slope of φ(x) by least
 /// squares. Phases are unwrapped against the theory's k (or, without a theory, the dispersion k
-/// of the fitted frequency), then again against the first fit.
+/// of the fitted frequency at the case's depth and gravity), then again against the first fit.
 pub(super) fn from_phases(
     gauges: &[GaugeOut],
     series: &[GaugeSeries],
     theory: &Result<WaveTheory, String>,
-    depth: Option<f64>,
+    case: Option<&CaseInfo>,
 ) -> WavelengthOut {
     let mut out = WavelengthOut::default();
     if let Ok(th) = theory {
@@ -47,9 +48,18 @@ pub(super) fn from_phases(
             Some("the gauges were fitted at different frequencies (no flap frequency)".into());
         return out;
     }
-    let k_guide = match (theory, depth) {
+    // Without a theory (no wavemaker), the guide is the dispersion k of the fitted frequency
+    // in the case's depth under the case's own gravity.
+    let depth_gravity = case.and_then(|c| Some((c.depth?, c.gravity)));
+    let k_guide = match (theory, depth_gravity) {
         (Ok(th), _) => th.k,
-        (Err(_), Some(h)) => theory::wavenumber(sigma, h, 9.81),
+        (Err(_), Some((h, g))) if g > 0.0 => theory::wavenumber(sigma, h, g),
+        (Err(_), Some((_, g))) => {
+            out.reason = Some(format!(
+                "no guide to unwrap the phases: the case's gravity ({g} m/s²) is not positive"
+            ));
+            return out;
+        }
         (Err(e), None) => {
             out.reason = Some(format!("no guide to unwrap the phases: {e}"));
             return out;
