@@ -70,3 +70,131 @@ pub fn parse_window(s: &str) -> Result<(f64, f64), String> {
     }
     Ok((t0, t1))
 }
+
+#[cfg(test)]
+mod tests {
+    use clap::error::ErrorKind;
+    use clap::Parser;
+
+    use super::*;
+
+    fn parse(args: &[&str]) -> Result<Cli, clap::Error> {
+        Cli::try_parse_from(std::iter::once("wavetank-analyze").chain(args.iter().copied()))
+    }
+
+    #[test]
+    fn report_takes_its_flags_and_a_window() {
+        let cli = parse(&[
+            "report", "run.mcap", "--json", "--plots", "figs", "--window", "1.5:3",
+        ])
+        .unwrap();
+        match cli.command {
+            Command::Report {
+                log,
+                json,
+                plots,
+                window,
+            } => {
+                assert_eq!(log, PathBuf::from("run.mcap"));
+                assert!(json);
+                assert_eq!(plots, Some(PathBuf::from("figs")));
+                assert_eq!(window, Some((1.5, 3.0)));
+            }
+            c => panic!("parsed as {c:?}"),
+        }
+        match parse(&["report", "run.mcap"]).unwrap().command {
+            Command::Report {
+                json,
+                plots,
+                window,
+                ..
+            } => assert!(!json && plots.is_none() && window.is_none()),
+            c => panic!("parsed as {c:?}"),
+        }
+    }
+
+    #[test]
+    fn diff_has_the_documented_default_tolerances() {
+        match parse(&["diff", "a.mcap", "b.mcap"]).unwrap().command {
+            Command::Diff {
+                rtol, atol, topic, ..
+            } => {
+                assert_eq!((rtol, atol), (1e-9, 1e-12));
+                assert!(topic.is_none());
+            }
+            c => panic!("parsed as {c:?}"),
+        }
+        match parse(&[
+            "diff",
+            "a.mcap",
+            "b.mcap",
+            "--rtol",
+            "1e-6",
+            "--atol",
+            "0",
+            "--topic",
+            "/gauges/*",
+        ])
+        .unwrap()
+        .command
+        {
+            Command::Diff {
+                a,
+                b,
+                rtol,
+                atol,
+                topic,
+            } => {
+                assert_eq!((a, b), (PathBuf::from("a.mcap"), PathBuf::from("b.mcap")));
+                assert_eq!((rtol, atol), (1e-6, 0.0));
+                assert_eq!(topic.as_deref(), Some("/gauges/*"));
+            }
+            c => panic!("parsed as {c:?}"),
+        }
+        assert!(matches!(
+            parse(&["info", "run.mcap"]).unwrap().command,
+            Command::Info { .. }
+        ));
+    }
+
+    #[test]
+    fn bad_windows_are_refused_as_invalid_values() {
+        for w in [
+            "3:1", "2:2", "-1:2", "a:2", "1:b", "5", "", "1:inf", "nan:2",
+        ] {
+            // `--window=…` so that a leading minus reaches the value parser.
+            let arg = format!("--window={w}");
+            let e = parse(&["report", "run.mcap", &arg])
+                .expect_err(&format!("--window {w:?} was accepted"));
+            assert_eq!(e.kind(), ErrorKind::ValueValidation, "--window {w:?}: {e}");
+            // main exits 2 (bad input) for errors clap prints to stderr.
+            assert!(e.use_stderr());
+        }
+        assert_eq!(parse_window(" 0 : 2.5 "), Ok((0.0, 2.5)));
+    }
+
+    #[test]
+    fn missing_or_unknown_arguments_are_refused() {
+        for (args, kind) in [
+            (&["report"][..], ErrorKind::MissingRequiredArgument),
+            (&["diff", "a.mcap"][..], ErrorKind::MissingRequiredArgument),
+            (
+                &["diff", "a", "b", "--rtol", "x"][..],
+                ErrorKind::ValueValidation,
+            ),
+            (
+                &["report", "r.mcap", "--jsn"][..],
+                ErrorKind::UnknownArgument,
+            ),
+            (&["plot", "r.mcap"][..], ErrorKind::InvalidSubcommand),
+        ] {
+            let e = parse(args).expect_err(&format!("{args:?} was accepted"));
+            assert_eq!(e.kind(), kind, "{args:?}: {e}");
+            assert!(e.use_stderr());
+        }
+        // No subcommand: clap shows the help on stderr, an error all the same.
+        assert!(parse(&[]).unwrap_err().use_stderr());
+        // --help is not an error: main exits 0.
+        assert!(!parse(&["--help"]).unwrap_err().use_stderr());
+    }
+}
