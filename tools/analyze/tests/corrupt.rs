@@ -1,8 +1,8 @@
-//! Bad input to every command, end to end through the built binary (issue 5, "corrupted
-//! logs"): empty and non-MCAP files, a log cut by the old seeking writer (a chunk left with its
-//! placeholder header), and gauge messages that are not JSON or do not match their schema.
-//! Truncated and bit-flipped logs are in tests/diff.rs and, mutated thousands of ways, in
-//! tests/reader_props.rs.
+//! Bad input to every command, end to end through the built binary, so that the exit code (2) and
+//! the message naming the file are what a user sees: empty and non-MCAP files, a log cut by the old
+//! seeking writer (a chunk left with its placeholder header), and gauge messages that are not JSON
+//! or do not match their schema. Truncated and bit-flipped logs are in tests/diff.rs and, mutated
+//! thousands of ways, in tests/reader_props.rs.
 
 mod common;
 

@@ -1,10 +1,11 @@
-//! Property-based tests of the analyzer's reader and commands on mutated logs (issue 5):
-//! truncated at any byte, 1–8 bits flipped, ranges spliced from elsewhere in the file or from
-//! another log, duplicated or zeroed, the empty file and noise behind the MCAP magic. Every
-//! input goes through the library entry points the binary uses (`log_reader::read_bytes`,
-//! `info::describe`, `report::analyse` with its JSON and table, `diff::compare` against the
-//! original), in process. Nothing may panic; a refused input has a non-empty message; a cut log
-//! is truncation, never corruption; a bit flip inside a chunk is reported as corruption.
+//! Property-based tests of the analyzer's reader and commands on mutated logs, because an archived
+//! log can be damaged in ways no hand-written case foresees: truncated at any byte, 1–8 bits
+//! flipped, ranges spliced from elsewhere in the file or from another log, duplicated or zeroed,
+//! the empty file and noise behind the MCAP magic. Every input goes through the library entry
+//! points the binary uses (`log_reader::read_bytes`, `info::describe`, `report::analyse` with its
+//! JSON and table, `diff::compare` against the original), in process. Nothing may panic; a refused
+//! input has a non-empty message; a cut log is truncation, never corruption; a bit flip inside a
+//! chunk is reported as corruption.
 //!
 //! Bases: a small synthetic log (tests/common, several chunks, every channel) and the solver's
 //! golden log (tests/golden/golden.mcap). `PROPTEST_CASES` overrides the case counts.

@@ -1,5 +1,8 @@
-//! `report` on synthetic logs of known waves (issue 3): the estimators must return what was
-//! put in, within the tolerances the issue fixes.
+//! `report` on synthetic logs of known waves: every estimator must return what was put in
+//! (heights, periods and wavelengths within 0.5 %, the reflected height within 5 %, the energy
+//! budget exactly), through noise, a reflected wave and a wavelength deliberately 2 % off the
+//! theory's, so that an estimator cannot pass by echoing linear theory; and where a log lacks
+//! what a number needs, the number is null with a reason.
 
 mod common;
 

@@ -1,8 +1,8 @@
-//! `report`, `--plots` and `diff` on a real log from the solver (issue 3). The `wavetank` binary
-//! is a different package's target: it sits beside this one when it has been built (as
-//! `cargo test --workspace` does). When it is missing, or has no `run` command yet, the test
-//! (or writes no log: the skeleton's empty main) the test says so on stderr and passes without
-//! checking anything.
+//! `report`, `--plots` and `diff` on a real log from the solver, since synthetic logs
+//! (tests/common) only show that the analyzer reads what the tests write, not what the solver
+//! writes. The `wavetank` binary is a different package's target: it sits beside this one when
+//! it has been built (as `cargo test --workspace` does). When it is missing, the test says so on
+//! stderr and passes without checking anything.
 
 mod common;
 
