@@ -60,6 +60,8 @@ fn after_ramp_budget(out: &mut EnergyOut, v: &[Energy], flap: Option<case_info::
         Some(energy_at(v, t0, |e| e.flap_work) - (energy_at(v, t0, |e| e.total) - v[0].total));
 }
 
+/// The `/energy` budget (whole record and after the ramp) and the flap work from `/flap`'s
+/// power; also the `/energy` series for the figure.
 pub(super) fn analyse(log: &Log, flap: Option<case_info::Flap>) -> (EnergyOut, Vec<Energy>) {
     let mut out = EnergyOut::default();
     let mut series = Vec::new();

@@ -30,6 +30,8 @@ pub(super) struct SurfaceWavelength {
     pub reason: Option<String>,
 }
 
+/// Fit Eq. (17) at the theory's k to every `/surface` point where the wave is developed and
+/// unreflected (or inside `--window`), then find the k that fits best.
 pub(super) fn analyse(
     log: &Log,
     theory: &Result<WaveTheory, String>,
