@@ -234,14 +234,11 @@ impl Case {
 
     /// x where waves are first reflected: beach toe, absorber start or end wall, whichever is first.
     pub fn reflect_x(&self) -> f64 {
-        let mut x = self.tank.length;
-        if let Some(b) = self.tank.beach {
-            x = x.min(b.toe);
-        }
-        if let Some(a) = self.tank.absorber {
-            x = x.min(a.start);
-        }
-        x
+        crate::theory::reflection_x(
+            self.tank.length,
+            self.tank.beach.map(|b| b.toe),
+            self.tank.absorber.map(|a| a.start),
+        )
     }
 
     /// Bed elevation at x (0, or the beach above its toe).
