@@ -374,11 +374,7 @@ mod tests {
 
     #[test]
     fn estimate_counts_the_lattice() {
-        let json = r#"{"name": "t", "tank": {"length": 1.5, "height": 0.2, "water_depth": 0.1},
-            "wavemaker": {"kind": "flap", "amplitude": 0.01, "period": 0.8, "ramp": 0.5},
-            "resolution": {"dp": 0.01}, "duration": 1.0, "gauges": [{"name": "G", "x": 0.3}],
-            "output": {"gauge_rate": 50.0, "surface_rate": 10.0, "snapshot_rate": 2.0,
-                       "energy_rate": 50.0}}"#;
+        let json = include_str!("../tests/cases/tiny.json");
         let case = Case::from_json_with_sets(json, &[]).unwrap();
         let r = Resources::estimate(&case);
         let sim = Simulation::new(&case).unwrap();

@@ -2,7 +2,7 @@
 //! (uint32) and `kind` (uint8), padded to 36 bytes per point. Writer and readers take the
 //! offsets from here, so they cannot disagree.
 
-use super::messages::{numeric_type, PackedElementField};
+use super::messages::{numeric_type, PackedElementField, PointCloud, Pose, Time};
 
 /// Names of the float32 fields, in packing order.
 pub const FLOAT_FIELDS: [&str; 7] = ["x", "y", "z", "vx", "vy", "p", "rho"];
@@ -35,4 +35,66 @@ pub fn fields() -> Vec<PackedElementField> {
         numeric_type: numeric_type::UINT8,
     });
     f
+}
+
+/// The frame the cloud is drawn in: the tank's own (x along it from the hinge, y up).
+pub const FRAME_ID: &str = "tank";
+
+/// One point of the cloud, in SI units.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Point {
+    pub x: f64,
+    pub y: f64,
+    pub vx: f64,
+    pub vy: f64,
+    /// Pressure, Pa.
+    pub p: f64,
+    /// Density, kg/m³.
+    pub rho: f64,
+    /// [`KIND_FLUID`], [`KIND_BOUNDARY`] or [`KIND_FLAP`].
+    pub kind: u8,
+}
+
+/// Packs points into a `foxglove.PointCloud` in this layout. Point `id` goes to record `id`, so
+/// a cloud is in stable-id order however the solver has sorted its particles.
+#[derive(Debug)]
+pub struct Packer {
+    data: Vec<u8>,
+}
+
+impl Packer {
+    /// A cloud of `points` records, all zero until put.
+    pub fn new(points: usize) -> Self {
+        Self {
+            data: vec![0; points * STRIDE as usize],
+        }
+    }
+
+    /// Write `point` as record `id`, stored as float32 (the precision viewers draw with).
+    pub fn put(&mut self, id: usize, point: &Point) {
+        let stride = STRIDE as usize;
+        let rec = &mut self.data[id * stride..(id + 1) * stride];
+        let floats = [
+            point.x, point.y, 0.0, point.vx, point.vy, point.p, point.rho,
+        ];
+        for (k, v) in floats.iter().enumerate() {
+            rec[4 * k..4 * k + 4].copy_from_slice(&(*v as f32).to_le_bytes());
+        }
+        let io = ID_OFFSET as usize;
+        rec[io..io + 4].copy_from_slice(&(id as u32).to_le_bytes());
+        rec[KIND_OFFSET as usize] = point.kind;
+    }
+
+    /// The message at simulated time t.
+    pub fn finish(self, t: f64) -> PointCloud {
+        use base64::Engine;
+        PointCloud {
+            timestamp: Time::from_seconds(t),
+            frame_id: FRAME_ID.into(),
+            pose: Pose::IDENTITY,
+            point_stride: STRIDE,
+            fields: fields(),
+            data: base64::engine::general_purpose::STANDARD.encode(&self.data),
+        }
+    }
 }

@@ -227,12 +227,12 @@ mod tests {
     }
 
     fn tiny(sets: &[&str]) -> Case {
-        let json = r#"{"name": "t", "tank": {"length": 1.5, "height": 0.2, "water_depth": 0.1},
-            "wavemaker": {"kind": "flap", "amplitude": 0.01, "period": 0.8, "ramp": 0.5},
-            "resolution": {"dp": 0.01}, "duration": 0.5, "gauges": [{"name": "G", "x": 0.3}],
-            "output": {"gauge_rate": 50.0, "surface_rate": 10.0, "snapshot_rate": 2.0,
-                       "energy_rate": 50.0, "flush_interval": 0.000001}}"#;
-        let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+        let json = include_str!("../../tests/cases/tiny.json");
+        let sets: Vec<String> = ["duration=0.5", "output.flush_interval=0.000001"]
+            .iter()
+            .chain(sets)
+            .map(|s| s.to_string())
+            .collect();
         Case::from_json_with_sets(json, &sets).unwrap()
     }
 

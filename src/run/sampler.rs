@@ -3,11 +3,11 @@
 
 use std::io::{Seek, Write};
 
-use base64::Engine;
-
 use crate::energy;
-use crate::log::messages::{self, particle_layout, Pose, Time};
+use crate::log::messages::{self, Time};
+use crate::log::point_cloud::{Packer, Point};
 use crate::log::writer::{LogError, LogWriter};
+use crate::particles::KIND_FLUID;
 use crate::simulation::Simulation;
 
 use super::clock::Clocks;
@@ -204,45 +204,37 @@ impl Sampler {
         sim.sample_state();
         let t = sim.t;
         let p = &sim.particles;
-        let stride = particle_layout::STRIDE as usize;
         let walls = sim.wall_particles();
         let n_walls = walls.map_or(0, |w| w.len());
-        let mut data = vec![0u8; (p.len() + n_walls) * stride];
-        let mut put = |id: usize, floats: [f64; 7], kind: u8| {
-            let rec = &mut data[id * stride..(id + 1) * stride];
-            for (k, v) in floats.iter().enumerate() {
-                rec[4 * k..4 * k + 4].copy_from_slice(&(*v as f32).to_le_bytes());
-            }
-            let io = particle_layout::ID_OFFSET as usize;
-            rec[io..io + 4].copy_from_slice(&(id as u32).to_le_bytes());
-            rec[particle_layout::KIND_OFFSET as usize] = kind;
-        };
+        let mut cloud = Packer::new(p.len() + n_walls);
         for i in 0..p.len() {
-            let floats = [
-                p.x[i],
-                p.y[i],
-                0.0,
-                p.vx[i],
-                p.vy[i],
-                sim.eos.pressure(p.rho[i]),
-                p.rho[i],
-            ];
-            put(p.id[i] as usize, floats, particle_layout::KIND_FLUID);
+            let point = Point {
+                x: p.x[i],
+                y: p.y[i],
+                vx: p.vx[i],
+                vy: p.vy[i],
+                p: sim.eos.pressure(p.rho[i]),
+                rho: p.rho[i],
+                kind: KIND_FLUID,
+            };
+            cloud.put(p.id[i] as usize, &point);
         }
+        // Wall particles follow the fluid, in their own fixed order.
         if let Some(w) = walls {
             for j in 0..w.len() {
-                let floats = [w.x[j], w.y[j], 0.0, w.vx[j], w.vy[j], w.p[j], w.rho[j]];
-                put(p.len() + j, floats, w.kind[j]);
+                let point = Point {
+                    x: w.x[j],
+                    y: w.y[j],
+                    vx: w.vx[j],
+                    vy: w.vy[j],
+                    p: w.p[j],
+                    rho: w.rho[j],
+                    kind: w.kind[j],
+                };
+                cloud.put(p.len() + j, &point);
             }
         }
-        let msg = messages::PointCloud {
-            timestamp: Time::from_seconds(t),
-            frame_id: "tank".into(),
-            pose: Pose::IDENTITY,
-            point_stride: particle_layout::STRIDE,
-            fields: particle_layout::fields(),
-            data: base64::engine::general_purpose::STANDARD.encode(&data),
-        };
+        let msg = cloud.finish(t);
         log.write(messages::TOPIC_PARTICLES, t, &msg)?;
         self.last_snapshot = t;
         Ok(())

@@ -39,21 +39,13 @@ pub fn fresh_dir(name: &str) -> PathBuf {
     dir
 }
 
-/// A tiny flap tank: 0.1 m of water, dp 0.01, a 0.8 s flap of amplitude 0.01 m ramped over
-/// 0.5 s, vertical end wall. Callers adjust fields before writing it.
+/// The tests' tiny flap tank (`tests/cases/tiny.json`: 0.1 m of water, dp 0.01, a 0.8 s flap
+/// of amplitude 0.01 m ramped over 0.5 s, vertical end wall), named `name`. Callers adjust
+/// fields before writing it.
 pub fn tiny_case(name: &str) -> Value {
-    json!({
-        "name": name,
-        "description": "integration-test tank",
-        "tank": {"length": 1.5, "height": 0.2, "water_depth": 0.1},
-        "wavemaker": {"kind": "flap", "amplitude": 0.01, "period": 0.8, "ramp": 0.5},
-        "resolution": {"dp": 0.01},
-        "scheme": "modern",
-        "physics": {},
-        "duration": 1.5,
-        "gauges": [{"name": "G1", "x": 0.3}, {"name": "G2", "x": 0.65}],
-        "output": {"gauge_rate": 50.0, "surface_rate": 10.0, "snapshot_rate": 2.0, "energy_rate": 50.0}
-    })
+    let mut case: Value = serde_json::from_str(include_str!("../cases/tiny.json")).unwrap();
+    case["name"] = json!(name);
+    case
 }
 
 /// Write `case` as `<dir>/<name>.json`.

@@ -28,22 +28,10 @@ BIN = Path(os.environ.get("WAVETANK_BIN", ROOT / "target" / "release" / "wavetan
 ANALYZE = BIN.parent / "wavetank-analyze"
 FLUSH = 0.2
 
-CASE = {
-    "name": "pytest_faults",
-    "tank": {"length": 1.5, "height": 0.2, "water_depth": 0.1},
-    "wavemaker": {"kind": "flap", "amplitude": 0.01, "period": 0.8, "ramp": 0.5},
-    "resolution": {"dp": 0.01},
-    "scheme": "modern",
-    "duration": 60.0,
-    "gauges": [{"name": "G1", "x": 0.3}, {"name": "G2", "x": 0.65}],
-    "output": {
-        "gauge_rate": 50.0,
-        "surface_rate": 10.0,
-        "snapshot_rate": 2.0,
-        "energy_rate": 50.0,
-        "flush_interval": FLUSH,
-    },
-}
+# The tests' tiny tank, long enough to be stopped mid-run, flushed often.
+CASE = json.loads((ROOT / "tests" / "cases" / "tiny.json").read_text())
+CASE.update(name="pytest_faults", duration=60.0)
+CASE["output"]["flush_interval"] = FLUSH
 
 SAMPLED = ["/gauges/G1", "/gauges/G2", "/surface", "/energy", "/flap", "/solver", "/particles"]
 

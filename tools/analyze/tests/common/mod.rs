@@ -16,6 +16,7 @@ use mcap::records::{MessageHeader, Metadata};
 use mcap::{Compression, WriteOptions, Writer};
 use serde::Serialize;
 use serde_json::{json, Value};
+use wavetank::log::point_cloud::{Packer, Point, KIND_FLUID};
 use wavetank::messages::{self, Schema};
 use wavetank::theory::WaveTheory;
 
@@ -409,35 +410,22 @@ impl Synthetic {
     }
 }
 
-/// A small particle cloud in the packed layout of DESIGN.md §3.
+/// A small particle cloud of random fluid points, packed as the solver packs its snapshots.
 pub fn cloud(t: f64, n: u32, rng: &mut Rng) -> messages::PointCloud {
-    use base64::Engine;
-    let mut data = Vec::with_capacity((n * messages::particle_layout::STRIDE) as usize);
-    for id in 0..n {
-        let vals = [
-            rng.uniform() * 4.0,
-            rng.uniform() * 0.3,
-            0.0,
-            rng.uniform() - 0.5,
-            rng.uniform() - 0.5,
-            1000.0 * rng.uniform(),
-            1000.0 + rng.uniform(),
-        ];
-        for v in vals {
-            data.extend_from_slice(&(v as f32).to_le_bytes());
-        }
-        data.extend_from_slice(&id.to_le_bytes());
-        data.push(messages::particle_layout::KIND_FLUID);
-        data.extend_from_slice(&[0, 0, 0]);
+    let mut packer = Packer::new(n as usize);
+    for id in 0..n as usize {
+        let point = Point {
+            x: rng.uniform() * 4.0,
+            y: rng.uniform() * 0.3,
+            vx: rng.uniform() - 0.5,
+            vy: rng.uniform() - 0.5,
+            p: 1000.0 * rng.uniform(),
+            rho: 1000.0 + rng.uniform(),
+            kind: KIND_FLUID,
+        };
+        packer.put(id, &point);
     }
-    messages::PointCloud {
-        timestamp: messages::Time::from_seconds(t),
-        frame_id: "tank".into(),
-        pose: messages::Pose::IDENTITY,
-        point_stride: messages::particle_layout::STRIDE,
-        fields: messages::particle_layout::fields(),
-        data: base64::engine::general_purpose::STANDARD.encode(data),
-    }
+    packer.finish(t)
 }
 
 /// A fresh scratch directory for one test.
@@ -483,27 +471,22 @@ pub fn report_json(path: &Path, extra: &[&str]) -> Value {
         .unwrap_or_else(|e| panic!("report --json is not JSON ({e}): {}", stdout(&o)))
 }
 
-/// A particle cloud of given points (x, y, kind) in the packed layout of DESIGN.md §3.
+/// A particle cloud of given points (x, y, kind) at rest, packed as the solver packs them.
 pub fn cloud_of(t: f64, points: &[(f64, f64, u8)]) -> messages::PointCloud {
-    use base64::Engine;
-    let stride = messages::particle_layout::STRIDE as usize;
-    let mut data = Vec::with_capacity(points.len() * stride);
+    let mut packer = Packer::new(points.len());
     for (id, &(x, y, kind)) in points.iter().enumerate() {
-        for v in [x, y, 0.0, 0.0, 0.0, 0.0, 1000.0] {
-            data.extend_from_slice(&(v as f32).to_le_bytes());
-        }
-        data.extend_from_slice(&(id as u32).to_le_bytes());
-        data.push(kind);
-        data.extend_from_slice(&[0, 0, 0]);
+        let point = Point {
+            x,
+            y,
+            vx: 0.0,
+            vy: 0.0,
+            p: 0.0,
+            rho: 1000.0,
+            kind,
+        };
+        packer.put(id, &point);
     }
-    messages::PointCloud {
-        timestamp: messages::Time::from_seconds(t),
-        frame_id: "tank".into(),
-        pose: messages::Pose::IDENTITY,
-        point_stride: messages::particle_layout::STRIDE,
-        fields: messages::particle_layout::fields(),
-        data: base64::engine::general_purpose::STANDARD.encode(data),
-    }
+    packer.finish(t)
 }
 
 /// Offsets of the top-level records of an MCAP file: (offset, opcode, body length).
@@ -524,9 +507,11 @@ pub fn run_solver(args: &[&str]) -> Option<()> {
     let me = PathBuf::from(env!("CARGO_BIN_EXE_wavetank-analyze"));
     let bin = me.with_file_name(format!("wavetank{}", std::env::consts::EXE_SUFFIX));
     if !bin.exists() {
-        eprintln!(
-            "SKIPPED: no wavetank binary beside wavetank-analyze (run cargo test --workspace)"
-        );
+        let why = "no wavetank binary beside wavetank-analyze (run cargo test --workspace)";
+        if std::env::var("WAVETANK_REQUIRE_ALL").is_ok_and(|v| v == "1") {
+            panic!("{why}, and WAVETANK_REQUIRE_ALL=1 forbids skipping");
+        }
+        eprintln!("SKIPPED: {why}");
         return None;
     }
     let o = Command::new(&bin).args(args).output().unwrap();
