@@ -40,21 +40,6 @@ pub fn fields() -> Vec<PackedElementField> {
 /// The frame the cloud is drawn in: the tank's own (x along it from the hinge, y up).
 pub const FRAME_ID: &str = "tank";
 
-/// One point of the cloud, in SI units.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Point {
-    pub x: f64,
-    pub y: f64,
-    pub vx: f64,
-    pub vy: f64,
-    /// Pressure, Pa.
-    pub p: f64,
-    /// Density, kg/m³.
-    pub rho: f64,
-    /// [`KIND_FLUID`], [`KIND_BOUNDARY`] or [`KIND_FLAP`].
-    pub kind: u8,
-}
-
 /// Packs points into a `foxglove.PointCloud` in this layout. Point `id` goes to record `id`, so
 /// a cloud is in stable-id order however the solver has sorted its particles.
 #[derive(Debug)]
@@ -70,19 +55,18 @@ impl Packer {
         }
     }
 
-    /// Write `point` as record `id`, stored as float32 (the precision viewers draw with).
-    pub fn put(&mut self, id: usize, point: &Point) {
+    /// Write record `id`: `[x, y, vx, vy, p, rho]` in SI units (z is 0 in the 2D tank), stored
+    /// as float32 (the precision viewers draw with), and its `kind` ([`KIND_FLUID`],
+    /// [`KIND_BOUNDARY`] or [`KIND_FLAP`]).
+    pub fn put(&mut self, id: usize, [x, y, vx, vy, p, rho]: [f64; 6], kind: u8) {
         let stride = STRIDE as usize;
         let rec = &mut self.data[id * stride..(id + 1) * stride];
-        let floats = [
-            point.x, point.y, 0.0, point.vx, point.vy, point.p, point.rho,
-        ];
-        for (k, v) in floats.iter().enumerate() {
+        for (k, v) in [x, y, 0.0, vx, vy, p, rho].iter().enumerate() {
             rec[4 * k..4 * k + 4].copy_from_slice(&(*v as f32).to_le_bytes());
         }
         let io = ID_OFFSET as usize;
         rec[io..io + 4].copy_from_slice(&(id as u32).to_le_bytes());
-        rec[KIND_OFFSET as usize] = point.kind;
+        rec[KIND_OFFSET as usize] = kind;
     }
 
     /// The message at simulated time t.

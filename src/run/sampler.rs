@@ -5,7 +5,7 @@ use std::io::{Seek, Write};
 
 use crate::energy;
 use crate::log::messages::{self, Time};
-use crate::log::point_cloud::{Packer, Point};
+use crate::log::point_cloud::Packer;
 use crate::log::writer::{LogError, LogWriter};
 use crate::particles::KIND_FLUID;
 use crate::simulation::Simulation;
@@ -208,30 +208,15 @@ impl Sampler {
         let n_walls = walls.map_or(0, |w| w.len());
         let mut cloud = Packer::new(p.len() + n_walls);
         for i in 0..p.len() {
-            let point = Point {
-                x: p.x[i],
-                y: p.y[i],
-                vx: p.vx[i],
-                vy: p.vy[i],
-                p: sim.eos.pressure(p.rho[i]),
-                rho: p.rho[i],
-                kind: KIND_FLUID,
-            };
-            cloud.put(p.id[i] as usize, &point);
+            let pressure = sim.eos.pressure(p.rho[i]);
+            let values = [p.x[i], p.y[i], p.vx[i], p.vy[i], pressure, p.rho[i]];
+            cloud.put(p.id[i] as usize, values, KIND_FLUID);
         }
         // Wall particles follow the fluid, in their own fixed order.
         if let Some(w) = walls {
             for j in 0..w.len() {
-                let point = Point {
-                    x: w.x[j],
-                    y: w.y[j],
-                    vx: w.vx[j],
-                    vy: w.vy[j],
-                    p: w.p[j],
-                    rho: w.rho[j],
-                    kind: w.kind[j],
-                };
-                cloud.put(p.len() + j, &point);
+                let values = [w.x[j], w.y[j], w.vx[j], w.vy[j], w.p[j], w.rho[j]];
+                cloud.put(p.len() + j, values, w.kind[j]);
             }
         }
         let msg = cloud.finish(t);

@@ -16,7 +16,7 @@ use mcap::records::{MessageHeader, Metadata};
 use mcap::{Compression, WriteOptions, Writer};
 use serde::Serialize;
 use serde_json::{json, Value};
-use wavetank::log::point_cloud::{Packer, Point, KIND_FLUID};
+use wavetank::log::point_cloud::{Packer, KIND_FLUID};
 use wavetank::messages::{self, Schema};
 use wavetank::theory::WaveTheory;
 
@@ -97,21 +97,7 @@ impl LogWriter {
     }
 
     pub fn write<T: Serialize>(&mut self, topic: &str, t: f64, msg: &T) {
-        let ns = messages::seconds_to_nanos(t);
-        let id = self.channels[topic];
-        self.seq += 1;
-        let data = serde_json::to_vec(msg).unwrap();
-        self.w
-            .write_to_known_channel(
-                &MessageHeader {
-                    channel_id: id,
-                    sequence: self.seq,
-                    log_time: ns,
-                    publish_time: ns,
-                },
-                &data,
-            )
-            .expect("write");
+        self.write_raw(topic, t, &serde_json::to_vec(msg).unwrap());
     }
 
     /// Write a payload as given (not necessarily JSON) on `topic` at time `t`.
@@ -414,16 +400,10 @@ impl Synthetic {
 pub fn cloud(t: f64, n: u32, rng: &mut Rng) -> messages::PointCloud {
     let mut packer = Packer::new(n as usize);
     for id in 0..n as usize {
-        let point = Point {
-            x: rng.uniform() * 4.0,
-            y: rng.uniform() * 0.3,
-            vx: rng.uniform() - 0.5,
-            vy: rng.uniform() - 0.5,
-            p: 1000.0 * rng.uniform(),
-            rho: 1000.0 + rng.uniform(),
-            kind: KIND_FLUID,
-        };
-        packer.put(id, &point);
+        let (x, y) = (rng.uniform() * 4.0, rng.uniform() * 0.3);
+        let (vx, vy) = (rng.uniform() - 0.5, rng.uniform() - 0.5);
+        let (p, rho) = (1000.0 * rng.uniform(), 1000.0 + rng.uniform());
+        packer.put(id, [x, y, vx, vy, p, rho], KIND_FLUID);
     }
     packer.finish(t)
 }
@@ -475,16 +455,7 @@ pub fn report_json(path: &Path, extra: &[&str]) -> Value {
 pub fn cloud_of(t: f64, points: &[(f64, f64, u8)]) -> messages::PointCloud {
     let mut packer = Packer::new(points.len());
     for (id, &(x, y, kind)) in points.iter().enumerate() {
-        let point = Point {
-            x,
-            y,
-            vx: 0.0,
-            vy: 0.0,
-            p: 0.0,
-            rho: 1000.0,
-            kind,
-        };
-        packer.put(id, &point);
+        packer.put(id, [x, y, 0.0, 0.0, 0.0, 1000.0], kind);
     }
     packer.finish(t)
 }
