@@ -433,15 +433,6 @@ fn break_rule(case: &mut Value, field: &str, x: f64) {
         num("/tank/length"),
         num("/tank/height"),
     );
-    if matches!(field, "wavemaker.period" | "physics.gravity") {
-        // Known fault left as it is: the absorber's default rate is derived from the period
-        // (or from g without a wavemaker) before validation, so a bad one is refused as
-        // `tank.absorber.rate` (got inf or NaN), a key the case never wrote. Writing the rate
-        // out keeps this property on the field the user got wrong.
-        if let Some(a) = case["tank"].get_mut("absorber") {
-            a["rate"] = json!(5.0);
-        }
-    }
     match field {
         "name" => case["name"] = json!(if x < 0.5 { "" } else { ".hidden" }),
         "tank.water_depth" => case["tank"]["water_depth"] = json!(height * (1.0 + x)),

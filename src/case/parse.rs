@@ -127,9 +127,12 @@ impl CaseInput {
             gauges: self.gauges,
             output: self.output,
         };
-        // Write the absorber's default rate out, like every preset value.
+        // Write the absorber's default rate out, like every preset value. One that is not a
+        // finite positive number comes from a bad period, depth or gravity: left out, so that
+        // validation names that field instead of a rate the user never wrote.
         let rate = crate::physics::absorber::default_rate(&case);
-        if let Some(a) = case.tank.absorber.as_mut() {
+        let usable = rate.is_finite() && rate > 0.0;
+        if let Some(a) = case.tank.absorber.as_mut().filter(|_| usable) {
             a.rate.get_or_insert(rate);
         }
         Ok(case)
