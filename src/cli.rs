@@ -179,49 +179,31 @@ mod tests {
 
     #[test]
     fn bad_command_lines_are_rejected() {
-        assert_eq!(
-            rejected(&[]),
-            ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand
-        );
-        assert_eq!(rejected(&["run"]), ErrorKind::MissingRequiredArgument);
-        assert_eq!(rejected(&["check"]), ErrorKind::MissingRequiredArgument);
-        assert_eq!(rejected(&["sweep", "c.json"]), ErrorKind::InvalidSubcommand);
-        assert_eq!(
-            rejected(&["run", "c.json", "--bogus"]),
-            ErrorKind::UnknownArgument
-        );
-        // Only `run` writes a log or shows progress.
-        assert_eq!(
-            rejected(&["check", "c.json", "--quiet"]),
-            ErrorKind::UnknownArgument
-        );
-        assert_eq!(
-            rejected(&["check", "c.json", "--out", "o"]),
-            ErrorKind::UnknownArgument
-        );
+        use ErrorKind::*;
+        let cases: &[(&[&str], ErrorKind)] = &[
+            (&[], DisplayHelpOnMissingArgumentOrSubcommand),
+            (&["run"], MissingRequiredArgument),
+            (&["check"], MissingRequiredArgument),
+            (&["sweep", "c.json"], InvalidSubcommand),
+            (&["run", "c.json", "--bogus"], UnknownArgument),
+            // Only `run` writes a log or shows progress.
+            (&["check", "c.json", "--quiet"], UnknownArgument),
+            (&["check", "c.json", "--out", "o"], UnknownArgument),
+            // Unlike --duration, --threads takes no negative numbers: -2 reads as a flag.
+            (&["run", "c.json", "--threads", "-2"], UnknownArgument),
+            (&["run", "c.json", "--threads"], InvalidValue),
+            (&["run", "c.json", "--dp", "fine"], ValueValidation),
+            (&["run", "a.json", "b.json"], UnknownArgument),
+        ];
+        for (args, kind) in cases {
+            assert_eq!(rejected(args), *kind, "{args:?}");
+        }
         for bad in ["0", "1025", "two", "1.5"] {
             let kind = rejected(&["run", "c.json", "--threads", bad]);
             assert!(
-                matches!(kind, ErrorKind::ValueValidation | ErrorKind::InvalidValue),
+                matches!(kind, ValueValidation | InvalidValue),
                 "--threads {bad}: {kind:?}"
             );
         }
-        // Unlike --duration, --threads takes no negative numbers: -2 reads as a flag.
-        assert_eq!(
-            rejected(&["run", "c.json", "--threads", "-2"]),
-            ErrorKind::UnknownArgument
-        );
-        assert_eq!(
-            rejected(&["run", "c.json", "--threads"]),
-            ErrorKind::InvalidValue
-        );
-        assert_eq!(
-            rejected(&["run", "c.json", "--dp", "fine"]),
-            ErrorKind::ValueValidation
-        );
-        assert_eq!(
-            rejected(&["run", "a.json", "b.json"]),
-            ErrorKind::UnknownArgument
-        );
     }
 }
