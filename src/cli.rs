@@ -21,6 +21,8 @@ pub enum Command {
     Run(RunArgs),
     /// Validate a case and print the numbers to know before a long run.
     Check(CheckArgs),
+    /// Time the solver on the DualSPHysics peer's flap flume at a few particle counts.
+    Bench(BenchArgs),
 }
 
 /// A case file and the overrides `run` and `check` share.
@@ -65,6 +67,46 @@ pub struct RunArgs {
     /// No progress output.
     #[arg(long)]
     pub quiet: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// Fluid particles wanted (repeatable; default 10000, 30000, 100000, 300000). The spacing
+    /// is dp = √(3 / N), so the actual count is near N.
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u64).range(1..))]
+    pub particles: Vec<u64>,
+    /// Time exactly this many steps instead of a simulated window.
+    #[arg(long, value_name = "S", conflicts_with = "sim_time",
+          value_parser = clap::value_parser!(u64).range(1..))]
+    pub steps: Option<u64>,
+    /// Simulated seconds to time, from t = 0 (default 0.15).
+    #[arg(long, value_name = "S", allow_negative_numbers = true, value_parser = positive_seconds)]
+    pub sim_time: Option<f64>,
+    /// The scheme, as a case file's `scheme`.
+    #[arg(long, value_name = "NAME", default_value = "modern")]
+    pub scheme: String,
+    /// Worker threads (default: all cores).
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]
+    pub threads: Option<u16>,
+    /// Time a real run, logging to a temporary file (deleted afterwards), instead of none.
+    #[arg(long)]
+    pub with_log: bool,
+    /// Print `{"results": [...]}` (DESIGN.md §4) instead of a table.
+    #[arg(long)]
+    pub json: bool,
+    /// Measure the one size given in this process and print its result as one JSON line:
+    /// how `bench` runs each size in a fresh child, so each peak memory is its own.
+    #[arg(long, hide = true, requires = "particles")]
+    pub single: bool,
+}
+
+/// A duration that must be a positive, finite number of seconds.
+fn positive_seconds(s: &str) -> Result<f64, String> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() && v > 0.0 => Ok(v),
+        Ok(_) => Err("must be a positive number of seconds".into()),
+        Err(e) => Err(e.to_string()),
+    }
 }
 
 impl CaseArgs {
@@ -175,6 +217,76 @@ mod tests {
     #[test]
     fn set_expressions_are_collected_unchecked() {
         assert_eq!(run(&["run", "c.json", "--set", "foo"]).case.set, ["foo"]);
+    }
+
+    fn bench(args: &[&str]) -> BenchArgs {
+        match parse(args).unwrap().command {
+            Command::Bench(a) => a,
+            c => panic!("expected bench, got {c:?}"),
+        }
+    }
+
+    #[test]
+    fn a_full_bench_command_line_parses() {
+        let a = bench(&[
+            "bench",
+            "--particles",
+            "1000",
+            "--particles",
+            "5000",
+            "--steps",
+            "7",
+            "--scheme",
+            "paper",
+            "--threads",
+            "2",
+            "--with-log",
+            "--json",
+        ]);
+        assert_eq!(a.particles, [1000, 5000]);
+        assert_eq!((a.steps, a.sim_time, a.threads), (Some(7), None, Some(2)));
+        assert_eq!(a.scheme, "paper");
+        assert!(a.with_log && a.json && !a.single);
+        let a = bench(&["bench", "--sim-time", "0.3"]);
+        assert_eq!(a.sim_time, Some(0.3));
+    }
+
+    #[test]
+    fn a_bare_bench_has_the_defaults() {
+        let a = bench(&["bench"]);
+        assert!(a.particles.is_empty());
+        assert_eq!((a.steps, a.sim_time, a.threads), (None, None, None));
+        assert_eq!(a.scheme, "modern");
+        assert!(!a.with_log && !a.json && !a.single);
+    }
+
+    #[test]
+    fn bad_bench_command_lines_name_the_flag() {
+        for (args, flag) in [
+            (&["bench", "--particles", "0"][..], "--particles"),
+            (&["bench", "--steps", "0"][..], "--steps"),
+            (&["bench", "--threads", "0"][..], "--threads"),
+            (&["bench", "--sim-time", "-1"][..], "--sim-time"),
+            (&["bench", "--sim-time", "0"][..], "--sim-time"),
+            (&["bench", "--sim-time", "inf"][..], "--sim-time"),
+            (&["bench", "--sim-time", "soon"][..], "--sim-time"),
+        ] {
+            let e = parse(args).expect_err("should be rejected");
+            assert!(e.to_string().contains(flag), "{args:?}: {e}");
+        }
+        assert_eq!(
+            rejected(&["bench", "--steps", "5", "--sim-time", "0.1"]),
+            ErrorKind::ArgumentConflict
+        );
+        // As for `run --threads`, a negative count reads as a flag.
+        assert_eq!(
+            rejected(&["bench", "--particles", "-5"]),
+            ErrorKind::UnknownArgument
+        );
+        assert_eq!(
+            rejected(&["bench", "--single"]),
+            ErrorKind::MissingRequiredArgument
+        );
     }
 
     #[test]

@@ -4,7 +4,8 @@
 //! the initial particles; [`simulation::Simulation`] evaluates their rates with the terms of
 //! the chosen scheme ([`physics`]) and an [`integrator`] advances them; [`run`] samples gauges,
 //! surface, flap, energy and snapshots into one MCAP log ([`log::writer`]) whose message types
-//! live in [`log::messages`]. [`commands`] holds the bodies of the `wavetank` commands.
+//! live in [`log::messages`]. [`commands`] holds the bodies of the `wavetank` commands;
+//! [`timing`] is the per-phase stopwatch `bench` reports.
 
 pub mod case;
 pub mod check;
@@ -22,6 +23,7 @@ pub mod run;
 pub mod simulation;
 pub mod surface;
 pub mod theory;
+pub mod timing;
 pub mod utc;
 pub mod wavemaker;
 

@@ -18,6 +18,7 @@ fn main() -> ExitCode {
     let result = match &cli.command {
         Command::Check(args) => commands::check(args),
         Command::Run(args) => commands::run(args),
+        Command::Bench(args) => commands::bench(args),
     };
     match result {
         Ok(Ended::Ok) => ExitCode::SUCCESS,

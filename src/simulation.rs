@@ -24,6 +24,7 @@ use crate::physics::rates::{
 use crate::physics::viscosity::{ArtificialViscosity, LaminarViscosity, ViscousTerm};
 use crate::physics::wall_particles::WallParticles;
 use crate::surface::SurfaceProbe;
+use crate::timing::{Lap, PhaseTimes};
 use crate::wavemaker::{flap_lean, Flap, FlapState};
 
 /// Particles are put back in cell order every this many steps (memory locality only).
@@ -40,6 +41,11 @@ pub struct Simulation {
     pub dt: f64,
     /// ∫ power dt so far, J per m.
     pub flap_work: f64,
+    /// Wall time per phase of the steps taken so far (the run loop adds its sampling).
+    pub phases: PhaseTimes,
+    /// Rate evaluations the integrator asked for so far (one per step for the leapfrog, two
+    /// for the symplectic scheme).
+    pub evaluations: u64,
     pub kernel: KernelChoice,
     pub eos: Tait,
     /// Smoothing length h', m.
@@ -162,6 +168,8 @@ impl Simulation {
             step: 0,
             dt: 0.0,
             flap_work: 0.0,
+            phases: PhaseTimes::default(),
+            evaluations: 0,
             kernel,
             eos,
             h,
@@ -199,6 +207,8 @@ impl Simulation {
         let mut rates = Vec::new();
         sim.last_power = sim.evaluate(0.0, &mut rates, true);
         sim.rates = rates;
+        // The phases time the steps; building the state is not one.
+        sim.phases = PhaseTimes::default();
         Ok(sim)
     }
 
@@ -266,10 +276,13 @@ impl Simulation {
     /// next evaluation's correction B: taking B from one step earlier, when the particles have
     /// moved by a small fraction of dp, saves a second pass over the neighbours.
     fn evaluate(&mut self, t: f64, out: &mut Vec<Rate>, advancing: bool) -> f64 {
+        let mut lap = Lap::start();
+        let mut phases = PhaseTimes::default();
         let flap = self.flap_state(t);
         let walls = self.tank.walls(flap);
         self.grid.bin(&self.particles.x, &self.particles.y);
         self.grid_current = true;
+        phases.neighbours += lap.split();
         let eos = self.eos;
         self.particles
             .rho
@@ -282,6 +295,7 @@ impl Simulation {
             .zip(&self.pressure)
             .map(|(&rho, &p)| p / (rho * rho))
             .collect_into_vec(&mut self.p_over_rho2);
+        phases.pair_loop += lap.split();
         if let Some((w, wgrid)) = &mut self.wall_particles {
             w.place_flap(flap);
             wgrid.bin(&w.x, &w.y);
@@ -289,6 +303,7 @@ impl Simulation {
             let (grid, p, pr) = (&self.grid, &self.particles, &self.pressure);
             with_kernel!(self.kernel, |k| w.extrapolate(&k, grid, p, pr, g, &eos));
         }
+        phases.wall_pressure += lap.split();
         let wall = match (&self.penalty, &self.wall_particles) {
             (Some(pen), _) => WallTerm::Penalty(*pen, &walls),
             (None, Some((w, wgrid))) => WallTerm::Particles(w, wgrid),
@@ -302,6 +317,7 @@ impl Simulation {
             .zip(&self.particles.y)
             .map(|(&rho, &y)| diffusion.diffused(&eos, rho, y))
             .collect_into_vec(&mut self.diffused);
+        phases.pair_loop += lap.split();
         pack(
             &self.grid,
             &self.particles,
@@ -309,6 +325,7 @@ impl Simulation {
             &self.diffused,
             &mut self.packed,
         );
+        phases.neighbours += lap.split();
         if diffusion.needs_gradient() {
             let (grid, p, psi) = (&self.grid, &self.particles, &self.diffused);
             let (packed, out) = (&self.packed, &mut self.diffusion_gradient);
@@ -350,6 +367,12 @@ impl Simulation {
         }
         // Summed in index order: deterministic.
         let moment: f64 = out.iter().map(|r| r.flap_moment).sum();
+        phases.pair_loop += lap.split();
+        if advancing {
+            self.phases.neighbours += phases.neighbours;
+            self.phases.wall_pressure += phases.wall_pressure;
+            self.phases.pair_loop += phases.pair_loop;
+        }
         -moment * flap.angular_velocity
     }
 
@@ -366,9 +389,12 @@ impl Simulation {
 
     /// Advance by dt with the case's integrator; stops at the first sign of instability.
     pub fn advance(&mut self, dt: f64) -> Result<(), Instability> {
+        let mut lap = Lap::start();
         if self.step.is_multiple_of(REORDER_EVERY) {
             self.reorder();
+            self.phases.neighbours += lap.split();
         }
+        let evaluation_before = self.phases.evaluation();
         // The integrator drives `self` as its system, so it and the rates step out of it for
         // the step (moving them costs no allocation).
         let mut rates = std::mem::take(&mut self.rates);
@@ -391,8 +417,13 @@ impl Simulation {
         let stable = self.stable_dt();
         let first = *self.first_dt.get_or_insert(stable);
         let walls = self.walls(self.t);
-        self.limits
-            .check(&self.particles, &walls, (self.step, self.t), stable, first)
+        let checked =
+            self.limits
+                .check(&self.particles, &walls, (self.step, self.t), stable, first);
+        // Everything since the reordering that the evaluations did not claim.
+        let stepped = lap.split();
+        self.phases.integration += stepped - (self.phases.evaluation() - evaluation_before);
+        checked
     }
 
     /// Put the particles (and their current rates) in cell order.
@@ -428,6 +459,7 @@ impl System for Simulation {
     }
 
     fn evaluate(&mut self, t: f64, out: &mut Vec<Rate>) -> f64 {
+        self.evaluations += 1;
         Simulation::evaluate(self, t, out, true)
     }
 }

@@ -1,6 +1,7 @@
 //! The bodies of the `wavetank` commands, one module each. They print what the user asks for
 //! and return how the command ended; `main` turns that into the exit code.
 
+mod bench;
 mod check;
 mod run;
 
@@ -9,6 +10,7 @@ use std::path::Path;
 use crate::case::Case;
 use crate::cli::CaseArgs;
 
+pub use bench::{bench, BenchResult};
 pub use check::check;
 pub use run::run;
 

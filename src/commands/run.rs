@@ -93,6 +93,7 @@ pub fn run(args: &RunArgs) -> Result<Ended, Refused> {
     let opts = RunOptions {
         stop: &stop,
         progress,
+        max_steps: None,
     };
     let r = run_with_log(sim, &opts, log);
     let rate = r.particles as f64 * r.steps as f64 / r.wall_seconds.max(1e-9);
@@ -122,7 +123,7 @@ pub fn run(args: &RunArgs) -> Result<Ended, Refused> {
                 Some(t) => format!(
                     "the data up to t = {t:.3} s were flushed before the failure and stay readable \
                      (`wavetank-analyze info {}` reads to the last complete chunk)",
-                    r.path.display()
+                    out.display()
                 ),
                 None => "no data had been flushed yet".to_string(),
             };
@@ -133,6 +134,6 @@ pub fn run(args: &RunArgs) -> Result<Ended, Refused> {
             Ended::RunFailed
         }
     };
-    println!("{}", r.path.display());
+    println!("{}", out.display());
     Ok(ended)
 }

@@ -1,5 +1,6 @@
-//! A run: step the simulation, sample every channel on its own clock, write them to the log,
-//! show progress, and finish the log properly however the run ends.
+//! A run: step the simulation, sample every channel on its own clock, write them to the log
+//! (or, for `bench`, to no log: [`crate::log::sink`]), show progress, and finish the log
+//! properly however the run ends.
 //!
 //! [`run_with_log`] is the loop and the ending; `clock` decides when samples are due and how
 //! long the next step may be so it lands on them, `sampler` turns the state into messages,
@@ -9,15 +10,15 @@ mod clock;
 mod progress;
 mod sampler;
 
-use std::io::{Seek, Write};
-use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use crate::integrator::Instability;
 use crate::log::messages;
-use crate::log::writer::{LogError, LogWriter, RunStatus};
+use crate::log::sink::Sink;
+use crate::log::writer::{LogError, RunStatus};
 use crate::simulation::Simulation;
+use crate::timing::{Lap, PhaseTimes};
 
 use clock::Clocks;
 pub use progress::Progress;
@@ -45,36 +46,37 @@ pub struct RunOptions<'a> {
     /// Set by a signal handler to the signal number; 0 while running.
     pub stop: &'a AtomicUsize,
     pub progress: Progress,
+    /// End the run after this many steps, if it has not ended before (`bench --steps`).
+    pub max_steps: Option<u64>,
 }
 
-/// The result of a run: how it ended, where its log is, and figures for the user.
+/// The result of a run: how it ended and figures for the user.
 #[derive(Debug, Clone)]
 pub struct RunReport {
     pub outcome: Outcome,
-    pub path: PathBuf,
     pub end_t: f64,
     pub steps: u64,
     pub particles: usize,
     pub wall_seconds: f64,
+    /// Where the wall time went (within `wall_seconds`).
+    pub phases: PhaseTimes,
+    /// Rate evaluations the integrator made.
+    pub evaluations: u64,
 }
 
-/// Run a built simulation to its case's end, a signal, or an instability, logging to `log`
-/// (both made by the caller, so a case the solver cannot build and an output that cannot be
+/// Run a built simulation to its case's end (or `opts.max_steps`), a signal, or an
+/// instability, logging to `log` (both made by the caller, so a case the solver cannot build and an output that cannot be
 /// written are refused before anything runs). Never
 /// fails: a write error mid-run stops the run and is reported as [`Outcome::LogFailed`] (what
 /// was flushed before it stays readable).
-pub fn run_with_log<W: Write + Seek>(
-    mut sim: Simulation,
-    opts: &RunOptions,
-    mut log: LogWriter<W>,
-) -> RunReport {
+pub fn run_with_log<L: Sink>(mut sim: Simulation, opts: &RunOptions, mut log: L) -> RunReport {
     let started = Instant::now();
-    let path = log.path().to_path_buf();
+    let mut lap = Lap::start();
     let mut out = Sampler::new(&mut sim);
     let mut clocks = Clocks::new(&sim.case.output);
     let bar = ProgressView::new(opts.progress, sim.case.duration);
     let duration = sim.case.duration;
-    let log_failed = |e: LogError, log: &LogWriter<W>| Outcome::LogFailed {
+    let log_failed = |e: LogError, log: &L| Outcome::LogFailed {
         message: e.to_string(),
         flushed_t: log.flushed_t(),
     };
@@ -82,13 +84,14 @@ pub fn run_with_log<W: Write + Seek>(
         Ok(()) => None,
         Err(e) => Some(log_failed(e, &log)),
     };
+    sim.phases.sampling += lap.split();
     while outcome.is_none() {
         let signal = opts.stop.load(Ordering::Relaxed);
         if signal != 0 {
             outcome = Some(Outcome::Interrupted(signal as i32));
             break;
         }
-        if sim.t >= duration - 1e-12 {
+        if sim.t >= duration - 1e-12 || opts.max_steps.is_some_and(|n| sim.step >= n) {
             outcome = Some(Outcome::Finished);
             break;
         }
@@ -102,7 +105,10 @@ pub fn run_with_log<W: Write + Seek>(
         if landing {
             sim.t = target;
         }
-        if let Err(e) = out.sample_due(&mut sim, &mut clocks, &mut log, false) {
+        let mut lap = Lap::start();
+        let sampled = out.sample_due(&mut sim, &mut clocks, &mut log, false);
+        sim.phases.sampling += lap.split();
+        if let Err(e) = sampled {
             outcome = Some(log_failed(e, &log));
             break;
         }
@@ -125,21 +131,22 @@ pub fn run_with_log<W: Write + Seek>(
     };
     RunReport {
         outcome,
-        path,
         end_t: sim.t,
         steps: sim.step,
         particles: sim.particles.len(),
         wall_seconds: started.elapsed().as_secs_f64(),
+        phases: sim.phases,
+        evaluations: sim.evaluations,
     }
 }
 
 /// The last samples, the `/events` record of why the run stopped, the final `run` record, and
 /// the summary and footer. After a write error nothing more is attempted (the writer refuses
 /// anyway): the file keeps its complete chunks.
-fn finish_log<W: Write + Seek>(
+fn finish_log<L: Sink>(
     sim: &mut Simulation,
     out: &mut Sampler,
-    mut log: LogWriter<W>,
+    mut log: L,
     outcome: Outcome,
 ) -> Result<Outcome, (LogError, Option<f64>)> {
     let status = match &outcome {
@@ -166,11 +173,15 @@ fn finish_log<W: Write + Seek>(
         }
         out.final_samples(sim, &mut log)
     };
-    if let Err(e) = write() {
+    let mut lap = Lap::start();
+    let written = write();
+    sim.phases.sampling += lap.split();
+    if let Err(e) = written {
         return Err((e, log.flushed_t()));
     }
     let flushed = log.flushed_t();
     log.finish(status, sim.t).map_err(|e| (e, flushed))?;
+    sim.phases.sampling += lap.split();
     Ok(outcome)
 }
 
@@ -187,9 +198,9 @@ pub fn signal_name(sig: i32) -> &'static str {
 mod tests {
     use super::*;
     use crate::case::Case;
-    use crate::log::writer::RunInfo;
+    use crate::log::writer::{LogWriter, RunInfo};
     use std::cell::RefCell;
-    use std::io;
+    use std::io::{self, Seek, Write};
     use std::path::Path;
     use std::rc::Rc;
 
@@ -257,6 +268,7 @@ mod tests {
         let opts = RunOptions {
             stop: &stop,
             progress: Progress::Quiet,
+            max_steps: None,
         };
         let sim = Simulation::new(case).unwrap();
         (run_with_log(sim, &opts, log), bytes)

@@ -1,12 +1,11 @@
 //! Turns the simulation state into the log's messages: gauges, surface, flap, energy and
 //! solver figures, particle snapshots and events.
 
-use std::io::{Seek, Write};
-
 use crate::energy;
 use crate::log::messages::{self, Time};
 use crate::log::point_cloud::Packer;
-use crate::log::writer::{LogError, LogWriter};
+use crate::log::sink::Sink;
+use crate::log::writer::LogError;
 use crate::particles::KIND_FLUID;
 use crate::simulation::Simulation;
 
@@ -62,11 +61,11 @@ impl Sampler {
         }
     }
 
-    pub(super) fn sample_due<W: Write + Seek>(
+    pub(super) fn sample_due<L: Sink>(
         &mut self,
         sim: &mut Simulation,
         clocks: &mut Clocks,
-        log: &mut LogWriter<W>,
+        log: &mut L,
         first: bool,
     ) -> Result<(), LogError> {
         let t = sim.t;
@@ -90,10 +89,10 @@ impl Sampler {
     }
 
     /// The last values of every channel at the moment the run stops, unless just written.
-    pub(super) fn final_samples<W: Write + Seek>(
+    pub(super) fn final_samples<L: Sink>(
         &mut self,
         sim: &mut Simulation,
-        log: &mut LogWriter<W>,
+        log: &mut L,
     ) -> Result<(), LogError> {
         let t = sim.t;
         if self.last_gauges != t {
@@ -111,11 +110,7 @@ impl Sampler {
         Ok(())
     }
 
-    fn gauges<W: Write + Seek>(
-        &mut self,
-        sim: &mut Simulation,
-        log: &mut LogWriter<W>,
-    ) -> Result<(), LogError> {
+    fn gauges<L: Sink>(&mut self, sim: &mut Simulation, log: &mut L) -> Result<(), LogError> {
         let t = sim.t;
         let points: Vec<(f64, f64)> = self.gauges.iter().map(|g| (g.1, g.2)).collect();
         let eta = sim.surface_probe().elevations(&points);
@@ -126,11 +121,7 @@ impl Sampler {
         Ok(())
     }
 
-    fn surface<W: Write + Seek>(
-        &mut self,
-        sim: &mut Simulation,
-        log: &mut LogWriter<W>,
-    ) -> Result<(), LogError> {
+    fn surface<L: Sink>(&mut self, sim: &mut Simulation, log: &mut L) -> Result<(), LogError> {
         let t = sim.t;
         let eta = sim.surface_probe().elevations(&self.surface_x);
         let msg = messages::Surface {
@@ -145,11 +136,7 @@ impl Sampler {
     }
 
     /// `/energy`, `/flap` and `/solver`, on the energy clock.
-    fn energy<W: Write + Seek>(
-        &mut self,
-        sim: &mut Simulation,
-        log: &mut LogWriter<W>,
-    ) -> Result<(), LogError> {
+    fn energy<L: Sink>(&mut self, sim: &mut Simulation, log: &mut L) -> Result<(), LogError> {
         let t = sim.t;
         let flap = sim.flap_state(t);
         let e = energy::measure(
@@ -195,11 +182,7 @@ impl Sampler {
 
     /// `/particles`: every fluid particle in id order, then the wall particles (ids after
     /// the fluid's), packed as [`particle_layout`].
-    fn snapshot<W: Write + Seek>(
-        &mut self,
-        sim: &mut Simulation,
-        log: &mut LogWriter<W>,
-    ) -> Result<(), LogError> {
+    fn snapshot<L: Sink>(&mut self, sim: &mut Simulation, log: &mut L) -> Result<(), LogError> {
         // Walls placed and extrapolated at this very state, whatever else was sampled.
         sim.sample_state();
         let t = sim.t;
@@ -225,9 +208,9 @@ impl Sampler {
         Ok(())
     }
 
-    pub(super) fn event<W: Write + Seek>(
+    pub(super) fn event<L: Sink>(
         &self,
-        log: &mut LogWriter<W>,
+        log: &mut L,
         t: f64,
         level: u8,
         message: &str,
