@@ -1,8 +1,9 @@
 //! Where the run loop sends its messages: the MCAP log ([`LogWriter`]), or nowhere
 //! ([`NoLog`], for `wavetank bench`). The loop, the clocks and the samplers are the same
-//! either way, so a benchmark without a log times exactly the solver work of a real run (the
-//! samples are still taken, and the steps still land on their times); only the encoding,
-//! compression and writing of the messages are left out.
+//! either way, so a benchmark without a log times exactly the solver work of a real run: the
+//! samples are still taken, the steps still land on their times, and the messages are still
+//! built (a snapshot's particle cloud packed too); only their serialisation to JSON, the
+//! compression and the writing are left out.
 
 use std::io::{Seek, Write};
 
