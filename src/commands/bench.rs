@@ -83,7 +83,12 @@ pub fn bench(args: &BenchArgs) -> Result<Ended, Refused> {
         }
     }
     if args.single {
-        let r = measure(sizes[0], args)?;
+        let [n] = sizes[..] else {
+            return Err(Refused::BadInput(
+                "--single: measures exactly one --particles".into(),
+            ));
+        };
+        let r = measure(n, args)?;
         println!("{}", serde_json::to_string(&r).expect("results serialise"));
         return Ok(Ended::Ok);
     }
