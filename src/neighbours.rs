@@ -45,11 +45,13 @@ impl CellGrid {
         }
     }
 
-    /// Cell coordinates of a point, clamped into the grid.
+    /// Cell coordinates of a point, clamped into the grid. The float-to-integer cast truncates
+    /// toward zero and saturates (negative and NaN give 0), which is `floor().max(0.0)` for
+    /// every input without a call to `floor` (not an instruction on baseline x86-64).
     #[inline]
     pub fn coords(&self, x: f64, y: f64) -> (usize, usize) {
-        let cx = ((x - self.x_min) / self.cell).floor().max(0.0) as usize;
-        let cy = ((y - self.y_min) / self.cell).floor().max(0.0) as usize;
+        let cx = ((x - self.x_min) / self.cell) as usize;
+        let cy = ((y - self.y_min) / self.cell) as usize;
         (cx.min(self.nx - 1), cy.min(self.ny - 1))
     }
 

@@ -20,13 +20,17 @@ pub trait Kernel: Send + Sync + Copy {
 pub struct CubicSpline {
     h: f64,
     norm: f64,
+    /// norm/h'², the factor of (1/r) dW/dr, worked out once rather than per pair.
+    grad_norm: f64,
 }
 
 impl CubicSpline {
     pub fn new(h: f64) -> Self {
+        let norm = 15.0 / (7.0 * PI * h * h);
         Self {
             h,
-            norm: 15.0 / (7.0 * PI * h * h),
+            norm,
+            grad_norm: norm / (h * h),
         }
     }
 }
@@ -49,7 +53,7 @@ impl Kernel for CubicSpline {
     fn grad_factor(&self, r: f64) -> f64 {
         let s = r / self.h;
         // dW/dr = norm/h · dW/ds; divided by r = s h.
-        let c = self.norm / (self.h * self.h);
+        let c = self.grad_norm;
         if s < 1.0 {
             c * (-2.0 + 1.5 * s)
         } else if s < 2.0 {
@@ -71,13 +75,17 @@ impl Kernel for CubicSpline {
 pub struct WendlandC2 {
     h: f64,
     norm: f64,
+    /// −5 norm/h'², the factor of (1/r) dW/dr, worked out once rather than per pair.
+    grad_norm: f64,
 }
 
 impl WendlandC2 {
     pub fn new(h: f64) -> Self {
+        let norm = 7.0 / (4.0 * PI * h * h);
         Self {
             h,
-            norm: 7.0 / (4.0 * PI * h * h),
+            norm,
+            grad_norm: -5.0 * norm / (h * h),
         }
     }
 }
@@ -101,7 +109,7 @@ impl Kernel for WendlandC2 {
         if s < 2.0 {
             // dW/ds = −5 s (1 − s/2)³; (1/r) dW/dr = norm/h² · (−5)(1 − s/2)³.
             let t = 1.0 - 0.5 * s;
-            -5.0 * self.norm / (self.h * self.h) * t * t * t
+            self.grad_norm * t * t * t
         } else {
             0.0
         }

@@ -86,7 +86,8 @@ fn for_each_fluid_neighbour(
         for nj in &packed[a..b] {
             let rij = (xi - nj.x, yi - nj.y);
             let r2 = rij.0 * rij.0 + rij.1 * rij.1;
-            if r2 < support2 && nj.index as usize != i && r2 > 0.0 {
+            // r² > 0 also leaves out particle i itself.
+            if r2 < support2 && r2 > 0.0 {
                 f(nj, rij, r2);
             }
         }
