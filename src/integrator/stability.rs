@@ -78,6 +78,9 @@ impl StabilityLimits {
         if dt < DT_COLLAPSE * first_dt {
             return Err(fail(0, format!("time step collapsed to {dt:.3e} s")));
         }
+        if self.all_healthy(p, walls) {
+            return Ok(());
+        }
         let margin = self.h;
         let (lo, hi) = DENSITY_BAND;
         for i in 0..p.len() {
@@ -105,5 +108,27 @@ impl StabilityLimits {
             }
         }
         Ok(())
+    }
+
+    /// Whether every particle passes the tests of [`check`](Self::check), which then only
+    /// has to look for the first that fails when one does. The same tests, one array at a
+    /// time and without early exits, so the compiler can vectorise them: each step checks
+    /// every particle against every wall.
+    fn all_healthy(&self, p: &Particles, walls: &TankWalls) -> bool {
+        fn all(v: &[f64], ok: impl Fn(f64) -> bool) -> bool {
+            v.iter().fold(true, |a, &x| a & ok(x))
+        }
+        let finite = [&p.x, &p.y, &p.vx, &p.vy, &p.rho]
+            .iter()
+            .all(|v| all(v, f64::is_finite));
+        let (lo, hi) = DENSITY_BAND;
+        let in_band = all(&p.rho, |rho| (lo..=hi).contains(&(rho / self.rho0)));
+        let below_top = all(&p.y, |y| y <= self.tank_height);
+        let inside = walls.walls.iter().all(|w| {
+            p.x.iter()
+                .zip(&p.y)
+                .fold(true, |a, (&x, &y)| a & (w.penetration(x, y) <= self.h))
+        });
+        finite && in_band && below_top && inside
     }
 }
