@@ -1,6 +1,8 @@
 //! Kick-drift-kick leapfrog (velocity Verlet) with one force evaluation per step.
 
-use super::{Saved, System, Work};
+use rayon::prelude::*;
+
+use super::{Saved, System, Work, PER_TASK};
 use crate::physics::rates::Rate;
 
 /// One step of kick-drift-kick velocity Verlet (Monaghan 2005, Rep. Prog. Phys. 68, §10):
@@ -18,24 +20,48 @@ pub(super) fn step<S: System>(
 ) -> Work {
     let p = system.particles();
     saved.save(p, rates);
-    for (i, r) in rates.iter().enumerate() {
-        let vhx = p.vx[i] + 0.5 * dt * r.ax;
-        let vhy = p.vy[i] + 0.5 * dt * r.ay;
-        p.x[i] += dt * vhx;
-        p.y[i] += dt * vhy;
-        saved.vx[i] = vhx;
-        saved.vy[i] = vhy;
-        p.vx[i] += dt * r.ax;
-        p.vy[i] += dt * r.ay;
-        p.rho[i] += dt * r.drho;
-    }
+    let c = PER_TASK;
+    let state = (p.x.par_chunks_mut(c), p.y.par_chunks_mut(c));
+    let state = (
+        state,
+        p.vx.par_chunks_mut(c),
+        p.vy.par_chunks_mut(c),
+        p.rho.par_chunks_mut(c),
+    );
+    let half = (saved.vx.par_chunks_mut(c), saved.vy.par_chunks_mut(c));
+    (state, half, rates.par_chunks(c)).into_par_iter().for_each(
+        |(((x, y), vx, vy, rho), (svx, svy), r)| {
+            for (i, r) in r.iter().enumerate() {
+                let vhx = vx[i] + 0.5 * dt * r.ax;
+                let vhy = vy[i] + 0.5 * dt * r.ay;
+                x[i] += dt * vhx;
+                y[i] += dt * vhy;
+                svx[i] = vhx;
+                svy[i] = vhy;
+                vx[i] += dt * r.ax;
+                vy[i] += dt * r.ay;
+                rho[i] += dt * r.drho;
+            }
+        },
+    );
     let end_power = system.evaluate(t + dt, rates);
     let p = system.particles();
-    for (i, r) in rates.iter().enumerate() {
-        p.vx[i] = saved.vx[i] + 0.5 * dt * r.ax;
-        p.vy[i] = saved.vy[i] + 0.5 * dt * r.ay;
-        p.rho[i] = saved.rho[i] + 0.5 * dt * (saved.drho[i] + r.drho);
-    }
+    let state = (
+        p.vx.par_chunks_mut(c),
+        p.vy.par_chunks_mut(c),
+        p.rho.par_chunks_mut(c),
+    );
+    let start = (saved.vx.par_chunks(c), saved.vy.par_chunks(c));
+    let start = (start, saved.rho.par_chunks(c), saved.drho.par_chunks(c));
+    (state, start, rates.par_chunks(c))
+        .into_par_iter()
+        .for_each(|((vx, vy, rho), ((svx, svy), srho, sdrho), r)| {
+            for (i, r) in r.iter().enumerate() {
+                vx[i] = svx[i] + 0.5 * dt * r.ax;
+                vy[i] = svy[i] + 0.5 * dt * r.ay;
+                rho[i] = srho[i] + 0.5 * dt * (sdrho[i] + r.drho);
+            }
+        });
     Work {
         power: end_power,
         work: 0.5 * dt * (power + end_power),

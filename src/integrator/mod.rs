@@ -15,6 +15,11 @@ use crate::case::IntegratorName;
 use crate::particles::Particles;
 use crate::physics::rates::Rate;
 
+/// Particles per parallel task in the update loops (blocks of every array, updated by a plain
+/// loop each): a particle's update is a few operations, so a task must hold many to be worth
+/// handing out. Every particle is updated on its own, so the split cannot change a result.
+const PER_TASK: usize = 4096;
+
 /// What an integrator advances: particles whose rates it can evaluate at any time.
 pub trait System {
     /// The particle state the integrator updates in place.

@@ -1,5 +1,7 @@
 //! The time step a state allows and the checks that stop a run that has gone unstable.
 
+use rayon::prelude::*;
+
 use crate::geometry::TankWalls;
 use crate::particles::Particles;
 
@@ -9,6 +11,10 @@ pub const DENSITY_BAND: (f64, f64) = (0.7, 1.3);
 /// A time step below this fraction of the first one has collapsed: the state would need 10⁴
 /// times as many steps as it started with, which only a blow-up produces.
 pub const DT_COLLAPSE: f64 = 1e-4;
+
+/// Particles per block of the parallel health test: large enough that a block costs more
+/// than handing it to a thread.
+const BLOCK: usize = 4096;
 
 /// Why a run cannot go on.
 #[derive(Debug, Clone, PartialEq)]
@@ -112,11 +118,13 @@ impl StabilityLimits {
 
     /// Whether every particle passes the tests of [`check`](Self::check), which then only
     /// has to look for the first that fails when one does. The same tests, one array at a
-    /// time and without early exits, so the compiler can vectorise them: each step checks
-    /// every particle against every wall.
+    /// time and without early exits, so the compiler can vectorise them, over blocks of
+    /// particles in parallel (a logical AND: the answer does not depend on the split): each
+    /// step checks every particle against every wall.
     fn all_healthy(&self, p: &Particles, walls: &TankWalls) -> bool {
-        fn all(v: &[f64], ok: impl Fn(f64) -> bool) -> bool {
-            v.iter().fold(true, |a, &x| a & ok(x))
+        fn all(v: &[f64], ok: impl Fn(f64) -> bool + Sync) -> bool {
+            v.par_chunks(BLOCK)
+                .all(|b| b.iter().fold(true, |a, &x| a & ok(x)))
         }
         let finite = [&p.x, &p.y, &p.vx, &p.vy, &p.rho]
             .iter()
@@ -125,9 +133,13 @@ impl StabilityLimits {
         let in_band = all(&p.rho, |rho| (lo..=hi).contains(&(rho / self.rho0)));
         let below_top = all(&p.y, |y| y <= self.tank_height);
         let inside = walls.walls.iter().all(|w| {
-            p.x.iter()
-                .zip(&p.y)
-                .fold(true, |a, (&x, &y)| a & (w.penetration(x, y) <= self.h))
+            p.x.par_chunks(BLOCK)
+                .zip(p.y.par_chunks(BLOCK))
+                .all(|(xs, ys)| {
+                    xs.iter()
+                        .zip(ys)
+                        .fold(true, |a, (&x, &y)| a & (w.penetration(x, y) <= self.h))
+                })
         });
         finite && in_band && below_top && inside
     }

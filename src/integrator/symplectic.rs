@@ -1,6 +1,8 @@
 //! Symplectic position Verlet, the DualSPHysics scheme, with two force evaluations per step.
 
-use super::{Saved, System, Work};
+use rayon::prelude::*;
+
+use super::{Saved, System, Work, PER_TASK};
 use crate::physics::rates::Rate;
 
 /// One step of position Verlet as in DualSPHysics (Leimkuhler & Matthews 2015; Domínguez et
@@ -18,23 +20,51 @@ pub(super) fn step<S: System>(
     system.evaluate(t, rates);
     let p = system.particles();
     saved.save(p, rates);
-    for (i, r) in rates.iter().enumerate() {
-        p.x[i] += 0.5 * dt * p.vx[i];
-        p.y[i] += 0.5 * dt * p.vy[i];
-        p.vx[i] += 0.5 * dt * r.ax;
-        p.vy[i] += 0.5 * dt * r.ay;
-        p.rho[i] += 0.5 * dt * r.drho;
-    }
+    let c = PER_TASK;
+    let xy = (p.x.par_chunks_mut(c), p.y.par_chunks_mut(c));
+    let state = (
+        xy,
+        p.vx.par_chunks_mut(c),
+        p.vy.par_chunks_mut(c),
+        p.rho.par_chunks_mut(c),
+    );
+    (state, rates.par_chunks(c))
+        .into_par_iter()
+        .for_each(|(((x, y), vx, vy, rho), r)| {
+            for (i, r) in r.iter().enumerate() {
+                x[i] += 0.5 * dt * vx[i];
+                y[i] += 0.5 * dt * vy[i];
+                vx[i] += 0.5 * dt * r.ax;
+                vy[i] += 0.5 * dt * r.ay;
+                rho[i] += 0.5 * dt * r.drho;
+            }
+        });
     let power = system.evaluate(t + 0.5 * dt, rates);
     let p = system.particles();
-    for (i, r) in rates.iter().enumerate() {
-        p.vx[i] = saved.vx[i] + dt * r.ax;
-        p.vy[i] = saved.vy[i] + dt * r.ay;
-        p.x[i] += 0.5 * dt * p.vx[i];
-        p.y[i] += 0.5 * dt * p.vy[i];
-        let eps = -r.drho / p.rho[i] * dt;
-        p.rho[i] = saved.rho[i] * (2.0 - eps) / (2.0 + eps);
-    }
+    let xy = (p.x.par_chunks_mut(c), p.y.par_chunks_mut(c));
+    let state = (
+        xy,
+        p.vx.par_chunks_mut(c),
+        p.vy.par_chunks_mut(c),
+        p.rho.par_chunks_mut(c),
+    );
+    let start = (
+        saved.vx.par_chunks(c),
+        saved.vy.par_chunks(c),
+        saved.rho.par_chunks(c),
+    );
+    (state, start, rates.par_chunks(c))
+        .into_par_iter()
+        .for_each(|(((x, y), vx, vy, rho), (svx, svy, srho), r)| {
+            for (i, r) in r.iter().enumerate() {
+                vx[i] = svx[i] + dt * r.ax;
+                vy[i] = svy[i] + dt * r.ay;
+                x[i] += 0.5 * dt * vx[i];
+                y[i] += 0.5 * dt * vy[i];
+                let eps = -r.drho / rho[i] * dt;
+                rho[i] = srho[i] * (2.0 - eps) / (2.0 + eps);
+            }
+        });
     Work {
         power,
         work: dt * power,

@@ -69,7 +69,14 @@ pub struct RunReport {
 /// written are refused before anything runs). Never
 /// fails: a write error mid-run stops the run and is reported as [`Outcome::LogFailed`] (what
 /// was flushed before it stays readable).
-pub fn run_with_log<L: Sink>(mut sim: Simulation, opts: &RunOptions, mut log: L) -> RunReport {
+pub fn run_with_log<L: Sink + Send>(sim: Simulation, opts: &RunOptions, log: L) -> RunReport {
+    // The loop runs on a worker of the thread pool, so each parallel loop of a step starts on
+    // threads that are awake: started from outside the pool, every one of them (a dozen a
+    // step) would first wake a sleeping worker.
+    rayon::scope(|_| run_loop(sim, opts, log))
+}
+
+fn run_loop<L: Sink>(mut sim: Simulation, opts: &RunOptions, mut log: L) -> RunReport {
     let started = Instant::now();
     let mut lap = Lap::start();
     let mut out = Sampler::new(&mut sim);
@@ -199,20 +206,19 @@ mod tests {
     use super::*;
     use crate::case::Case;
     use crate::log::writer::{LogWriter, RunInfo};
-    use std::cell::RefCell;
     use std::io::{self, Seek, Write};
     use std::path::Path;
-    use std::rc::Rc;
+    use std::sync::{Arc, Mutex};
 
     /// A disk that fills up: accepts `limit` bytes, then fails every write with ENOSPC.
     struct FullDisk {
-        bytes: Rc<RefCell<Vec<u8>>>,
+        bytes: Arc<Mutex<Vec<u8>>>,
         limit: usize,
     }
 
     impl Write for FullDisk {
         fn write(&mut self, b: &[u8]) -> io::Result<usize> {
-            let mut bytes = self.bytes.borrow_mut();
+            let mut bytes = self.bytes.lock().unwrap();
             let room = self.limit.saturating_sub(bytes.len());
             if room == 0 {
                 return Err(io::Error::from_raw_os_error(28));
@@ -228,7 +234,7 @@ mod tests {
 
     impl Seek for FullDisk {
         fn seek(&mut self, pos: io::SeekFrom) -> io::Result<u64> {
-            let len = self.bytes.borrow().len() as u64;
+            let len = self.bytes.lock().unwrap().len() as u64;
             match pos {
                 io::SeekFrom::Current(0) | io::SeekFrom::End(0) => Ok(len),
                 io::SeekFrom::Start(p) if p == len => Ok(len),
@@ -256,10 +262,10 @@ mod tests {
     }
 
     /// Run `case` on a disk of `limit` bytes with the stop flag preset to `signal` (0: none).
-    fn run_on_disk(case: &Case, limit: usize, signal: usize) -> (RunReport, Rc<RefCell<Vec<u8>>>) {
-        let bytes = Rc::new(RefCell::new(Vec::new()));
+    fn run_on_disk(case: &Case, limit: usize, signal: usize) -> (RunReport, Arc<Mutex<Vec<u8>>>) {
+        let bytes = Arc::new(Mutex::new(Vec::new()));
         let disk = FullDisk {
-            bytes: Rc::clone(&bytes),
+            bytes: Arc::clone(&bytes),
             limit,
         };
         let path = Path::new("disk.mcap");
@@ -290,7 +296,7 @@ mod tests {
             "flushed {flushed}, stopped {}",
             r.end_t
         );
-        let bytes = bytes.borrow();
+        let bytes = bytes.lock().unwrap();
         assert_eq!(bytes.len(), 16_000);
         let mut last = None;
         for m in mcap::MessageStream::new(&bytes).unwrap() {
@@ -310,7 +316,7 @@ mod tests {
         let (r, bytes) = run_on_disk(&case, usize::MAX, 15);
         assert_eq!(r.outcome, Outcome::Interrupted(15));
         assert_eq!((r.end_t, r.steps), (0.0, 0));
-        let bytes = bytes.borrow();
+        let bytes = bytes.lock().unwrap();
         let summary = mcap::read::Summary::read(&bytes)
             .unwrap()
             .expect("finished");
