@@ -43,11 +43,12 @@ pub fn describe(log: &log_reader::Log) -> String {
             let g = |k: &str| run.get(k).map(String::as_str).unwrap_or("?");
             let _ = writeln!(
                 s,
-                "run       status {}, end_t {} s, format_version {}, version {}, threads {}, started {}",
+                "run       status {}, end_t {} s, format_version {}, version {} (revision {}), threads {}, started {}",
                 g("status"),
                 g("end_t"),
                 g("format_version"),
                 g("version"),
+                g("revision"),
                 g("threads"),
                 g("started_utc")
             );

@@ -105,4 +105,20 @@ fn report_and_diff_on_a_real_solver_log() {
     let o = analyze(&["diff", log.to_str().unwrap(), log.to_str().unwrap()]);
     assert_eq!(code(&o), 0, "{}", stdout(&o));
     assert!(stdout(&o).contains("identical: yes"));
+
+    // `info` says which code wrote the log: the solver's revision (a git hash, with -dirty
+    // for a changed tree, or `unknown` outside git), never the placeholder of a missing key.
+    let o = analyze(&["info", log.to_str().unwrap()]);
+    assert_eq!(code(&o), 0, "{}", stderr(&o));
+    let text = stdout(&o);
+    let revision = text
+        .split("(revision ")
+        .nth(1)
+        .and_then(|rest| rest.split(')').next())
+        .unwrap_or_else(|| panic!("no revision in info: {text}"));
+    let hash = revision.strip_suffix("-dirty").unwrap_or(revision);
+    assert!(
+        revision == "unknown" || (hash.len() >= 7 && hash.chars().all(|c| c.is_ascii_hexdigit())),
+        "revision {revision:?}"
+    );
 }
