@@ -2,7 +2,7 @@
 
 use rayon::prelude::*;
 
-use super::{Saved, System, Work, PER_TASK};
+use super::{state_blocks, Saved, System, Work, PER_TASK};
 use crate::physics::rates::Rate;
 
 /// One step of kick-drift-kick velocity Verlet (Monaghan 2005, Rep. Prog. Phys. 68, §10):
@@ -21,16 +21,10 @@ pub(super) fn step<S: System>(
     let p = system.particles();
     saved.save(p, rates);
     let c = PER_TASK;
-    let state = (p.x.par_chunks_mut(c), p.y.par_chunks_mut(c));
-    let state = (
-        state,
-        p.vx.par_chunks_mut(c),
-        p.vy.par_chunks_mut(c),
-        p.rho.par_chunks_mut(c),
-    );
     let half = (saved.vx.par_chunks_mut(c), saved.vy.par_chunks_mut(c));
-    (state, half, rates.par_chunks(c)).into_par_iter().for_each(
-        |(((x, y), vx, vy, rho), (svx, svy), r)| {
+    (state_blocks(p), half, rates.par_chunks(c))
+        .into_par_iter()
+        .for_each(|((x, y, vx, vy, rho), (svx, svy), r)| {
             for (i, r) in r.iter().enumerate() {
                 let vhx = vx[i] + 0.5 * dt * r.ax;
                 let vhy = vy[i] + 0.5 * dt * r.ay;
@@ -42,20 +36,13 @@ pub(super) fn step<S: System>(
                 vy[i] += dt * r.ay;
                 rho[i] += dt * r.drho;
             }
-        },
-    );
+        });
     let end_power = system.evaluate(t + dt, rates);
-    let p = system.particles();
-    let state = (
-        p.vx.par_chunks_mut(c),
-        p.vy.par_chunks_mut(c),
-        p.rho.par_chunks_mut(c),
-    );
     let start = (saved.vx.par_chunks(c), saved.vy.par_chunks(c));
     let start = (start, saved.rho.par_chunks(c), saved.drho.par_chunks(c));
-    (state, start, rates.par_chunks(c))
+    (state_blocks(system.particles()), start, rates.par_chunks(c))
         .into_par_iter()
-        .for_each(|((vx, vy, rho), ((svx, svy), srho, sdrho), r)| {
+        .for_each(|((_, _, vx, vy, rho), ((svx, svy), srho, sdrho), r)| {
             for (i, r) in r.iter().enumerate() {
                 vx[i] = svx[i] + 0.5 * dt * r.ax;
                 vy[i] = svy[i] + 0.5 * dt * r.ay;

@@ -11,6 +11,8 @@ pub mod symplectic;
 
 pub use stability::{Instability, StabilityLimits};
 
+use rayon::prelude::*;
+
 use crate::case::IntegratorName;
 use crate::particles::Particles;
 use crate::physics::rates::Rate;
@@ -19,6 +21,24 @@ use crate::physics::rates::Rate;
 /// loop each): a particle's update is a few operations, so a task must hold many to be worth
 /// handing out. Every particle is updated on its own, so the split cannot change a result.
 const PER_TASK: usize = 4096;
+
+/// One block of the particle state: x, y, vx, vy and ρ of up to [`PER_TASK`] particles.
+type StateBlock<'a> = (
+    &'a mut [f64],
+    &'a mut [f64],
+    &'a mut [f64],
+    &'a mut [f64],
+    &'a mut [f64],
+);
+
+/// The particle state in blocks of [`PER_TASK`] particles, one item a block, for an update
+/// that runs a plain loop over each block and the blocks in parallel.
+fn state_blocks(p: &mut Particles) -> impl IndexedParallelIterator<Item = StateBlock<'_>> {
+    let c = PER_TASK;
+    let x = (p.x.par_chunks_mut(c), p.y.par_chunks_mut(c));
+    let v = (p.vx.par_chunks_mut(c), p.vy.par_chunks_mut(c));
+    (x.0, x.1, v.0, v.1, p.rho.par_chunks_mut(c)).into_par_iter()
+}
 
 /// What an integrator advances: particles whose rates it can evaluate at any time.
 pub trait System {

@@ -2,7 +2,7 @@
 
 use rayon::prelude::*;
 
-use super::{Saved, System, Work, PER_TASK};
+use super::{state_blocks, Saved, System, Work, PER_TASK};
 use crate::physics::rates::Rate;
 
 /// One step of position Verlet as in DualSPHysics (Leimkuhler & Matthews 2015; Domínguez et
@@ -21,16 +21,9 @@ pub(super) fn step<S: System>(
     let p = system.particles();
     saved.save(p, rates);
     let c = PER_TASK;
-    let xy = (p.x.par_chunks_mut(c), p.y.par_chunks_mut(c));
-    let state = (
-        xy,
-        p.vx.par_chunks_mut(c),
-        p.vy.par_chunks_mut(c),
-        p.rho.par_chunks_mut(c),
-    );
-    (state, rates.par_chunks(c))
+    (state_blocks(p), rates.par_chunks(c))
         .into_par_iter()
-        .for_each(|(((x, y), vx, vy, rho), r)| {
+        .for_each(|((x, y, vx, vy, rho), r)| {
             for (i, r) in r.iter().enumerate() {
                 x[i] += 0.5 * dt * vx[i];
                 y[i] += 0.5 * dt * vy[i];
@@ -40,22 +33,14 @@ pub(super) fn step<S: System>(
             }
         });
     let power = system.evaluate(t + 0.5 * dt, rates);
-    let p = system.particles();
-    let xy = (p.x.par_chunks_mut(c), p.y.par_chunks_mut(c));
-    let state = (
-        xy,
-        p.vx.par_chunks_mut(c),
-        p.vy.par_chunks_mut(c),
-        p.rho.par_chunks_mut(c),
-    );
     let start = (
         saved.vx.par_chunks(c),
         saved.vy.par_chunks(c),
         saved.rho.par_chunks(c),
     );
-    (state, start, rates.par_chunks(c))
+    (state_blocks(system.particles()), start, rates.par_chunks(c))
         .into_par_iter()
-        .for_each(|(((x, y), vx, vy, rho), (svx, svy, srho), r)| {
+        .for_each(|((x, y, vx, vy, rho), (svx, svy, srho), r)| {
             for (i, r) in r.iter().enumerate() {
                 vx[i] = svx[i] + dt * r.ax;
                 vy[i] = svy[i] + dt * r.ay;
