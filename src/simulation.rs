@@ -12,9 +12,7 @@ use crate::particles::Particles;
 use crate::physics::absorber::Absorber;
 use crate::physics::density_diffusion::DensityDiffusion;
 use crate::physics::eos::Tait;
-/// The kernel choice, under the path the run loop used before the kernels moved to `physics`.
-pub use crate::physics::kernel::KernelChoice;
-use crate::physics::kernel::{with_kernel, CubicSpline, Kernel, WendlandC2};
+use crate::physics::kernel::{with_kernel, CubicSpline, Kernel, KernelChoice, WendlandC2};
 use crate::physics::kernel_correction::Moment;
 use crate::physics::penalty::Penalty;
 use crate::physics::rates::{
