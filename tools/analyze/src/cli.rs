@@ -50,6 +50,14 @@ pub enum Command {
         #[arg(long, value_name = "GLOB")]
         topic: Option<String>,
     },
+    /// Write a log's channels as files for other tools: `vtk` (the /particles snapshots as a
+    /// ParaView .pvd series of .vtp files) or `csv` (gauges, flap, energy, solver tables).
+    Export {
+        format: crate::export::Format,
+        log: PathBuf,
+        /// Output directory (created if missing); files are named after the log.
+        dir: PathBuf,
+    },
 }
 
 /// `T0:T1` with T0 < T1, both finite.

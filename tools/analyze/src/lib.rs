@@ -8,6 +8,7 @@ pub mod cli;
 pub mod dam_break;
 pub mod diff;
 pub mod error;
+pub mod export;
 mod fit;
 mod glob;
 pub mod info;
@@ -40,5 +41,6 @@ pub fn run(cli: cli::Cli) -> anyhow::Result<Outcome> {
             atol,
             topic,
         } => diff::run(&a, &b, rtol, atol, topic.as_deref()),
+        cli::Command::Export { format, log, dir } => export::run(format, &log, &dir),
     }
 }
