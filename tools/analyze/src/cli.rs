@@ -166,6 +166,36 @@ mod tests {
     }
 
     #[test]
+    fn export_takes_a_format_a_log_and_a_directory() {
+        match parse(&["export", "vtk", "run.mcap", "out"])
+            .unwrap()
+            .command
+        {
+            Command::Export { format, log, dir } => {
+                assert_eq!(format, crate::export::Format::Vtk);
+                assert_eq!(
+                    (log, dir),
+                    (PathBuf::from("run.mcap"), PathBuf::from("out"))
+                );
+            }
+            c => panic!("parsed as {c:?}"),
+        }
+        assert!(matches!(
+            parse(&["export", "csv", "run.mcap", "out"])
+                .unwrap()
+                .command,
+            Command::Export {
+                format: crate::export::Format::Csv,
+                ..
+            }
+        ));
+        let e = parse(&["export", "hdf5", "run.mcap", "out"]).unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::InvalidValue);
+        let e = parse(&["export", "csv", "run.mcap"]).unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::MissingRequiredArgument);
+    }
+
+    #[test]
     fn bad_windows_are_refused_as_invalid_values() {
         for w in [
             "3:1", "2:2", "-1:2", "a:2", "1:b", "5", "", "1:inf", "nan:2",
