@@ -6,6 +6,8 @@
 - A log re-written by the official Python `mcap` writer with lz4 chunks reads in
   `wavetank-analyze` and reports exactly what the zstd original reports (`report --json`).
 - The reading part of docs/python.md's example runs against the fresh log.
+- A killed run's log (no summary, no footer) exports up to its last complete chunk, with a
+  warning and exit 0.
 - The Foxglove layout (tools/foxglove/wavetank-layout.json) is JSON and names only topics the
   log has.
 
@@ -18,15 +20,18 @@ import base64
 import json
 import os
 import re
+import signal
 import struct
 import subprocess
 import sys
 import tempfile
+import time
 import unittest
 import xml.etree.ElementTree as ET
 from pathlib import Path
 
-from mcap.reader import make_reader
+from mcap.exceptions import McapError
+from mcap.reader import NonSeekingReader, make_reader
 from mcap.records import Chunk
 from mcap.stream_reader import StreamReader
 from mcap.writer import CompressionType, Writer
@@ -126,6 +131,37 @@ class ExportsTest(unittest.TestCase):
             xs = field_values(cloud, "x")
             self.assertEqual(poly.GetPoint(n // 2)[0], xs[n // 2])
         print(f"\nvtk {vtk.vtkVersion.GetVTKVersion()}: {len(datasets)} snapshots of {n} points read", file=sys.stderr)
+
+    def test_exports_of_a_killed_log(self):
+        case = dict(CASE, name="pytest_killed", duration=60.0)
+        case["output"] = dict(CASE["output"], flush_interval=0.2)
+        path = self.dir / "killed.json"
+        path.write_text(json.dumps(case))
+        log = self.dir / "killed.mcap"
+        p = subprocess.Popen([str(BIN), "run", str(path), "--out", str(log), "--quiet", "--threads", "1"],
+                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        time.sleep(2.0)
+        p.send_signal(signal.SIGKILL)
+        p.wait(timeout=60)
+        # What the official reader recovers in file order before the cut.
+        clouds = 0
+        with open(log, "rb") as f:
+            try:
+                for _, channel, _ in NonSeekingReader(f, validate_crcs=True).iter_messages(log_time_order=False):
+                    clouds += channel.topic == "/particles"
+            except (McapError, EOFError, ValueError):
+                pass
+        self.assertGreater(clouds, 0)
+        for fmt in ("vtk", "csv"):
+            r = analyze("export", fmt, log, self.dir / f"killed-{fmt}")
+            self.assertEqual(r.returncode, 0, r.stderr)
+            self.assertIn("warning: the log is truncated", r.stderr)
+            self.assertIn("data reaches t =", r.stderr)
+        datasets = ET.parse(self.dir / "killed-vtk" / "killed.pvd").getroot().find("Collection").findall("DataSet")
+        self.assertEqual(len(datasets), clouds)
+        gauges = (self.dir / "killed-csv" / "killed_gauges.csv").read_text().splitlines()
+        self.assertEqual(gauges[0], "time [s],W1 x=0.5 [m],W2 x=0.75 [m],W3 x=1 [m]")
+        self.assertGreater(len(gauges), 2)
 
     def test_lz4_rewrite_reports_the_same_numbers(self):
         lz4 = self.dir / "lz4.mcap"

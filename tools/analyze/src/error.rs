@@ -12,6 +12,12 @@ pub enum Error {
         #[source]
         source: std::io::Error,
     },
+    /// An output file or directory that cannot be written (`export`).
+    #[error("cannot write {path}: {reason}")]
+    Write {
+        path: String,
+        reason: std::io::Error,
+    },
     #[error("{path} is empty (0 bytes): not an MCAP log")]
     Empty { path: String },
     #[error("{path} is not an MCAP file (it does not start with the MCAP magic bytes)")]

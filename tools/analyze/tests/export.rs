@@ -296,4 +296,28 @@ fn a_dry_gauge_is_an_empty_cell() {
     ]);
     assert_eq!(code(&o), 1, "{}", stderr(&o));
     assert!(stderr(&o).contains("nothing to export"), "{}", stderr(&o));
+
+    // Bad input, exit 2 with the path named: a missing log, an output "directory" that is a file.
+    let missing = dir.join("missing.mcap");
+    let o = analyze(&[
+        "export",
+        "csv",
+        missing.to_str().unwrap(),
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(stderr(&o).contains("missing.mcap"), "{}", stderr(&o));
+    let file = out.join("dry_gauges.csv");
+    let o = analyze(&[
+        "export",
+        "csv",
+        path.to_str().unwrap(),
+        file.to_str().unwrap(),
+    ]);
+    assert_eq!(code(&o), 2, "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("dry_gauges.csv exists and is not a directory"),
+        "{}",
+        stderr(&o)
+    );
 }

@@ -38,9 +38,16 @@ pub fn run(format: Format, path: &Path, dir: &Path) -> anyhow::Result<Outcome> {
     if let Some(t) = &log.truncated {
         eprintln!("warning: {}; exporting the data up to there", t.describe());
     }
-    std::fs::create_dir_all(dir).map_err(|source| Error::Io {
+    if dir.exists() && !dir.is_dir() {
+        return Err(Error::BadArgument(format!(
+            "the output directory {} exists and is not a directory",
+            dir.display()
+        ))
+        .into());
+    }
+    std::fs::create_dir_all(dir).map_err(|reason| Error::Write {
         path: dir.display().to_string(),
-        source,
+        reason,
     })?;
     let stem = path
         .file_stem()
@@ -69,9 +76,9 @@ pub fn run(format: Format, path: &Path, dir: &Path) -> anyhow::Result<Outcome> {
 
 /// Write `bytes` to `path` through a temporary file beside it, renamed once complete.
 fn write_atomically(path: &Path, bytes: &[u8]) -> Result<(), Error> {
-    let io = |source| Error::Io {
+    let io = |reason| Error::Write {
         path: path.display().to_string(),
-        source,
+        reason,
     };
     let mut tmp = path.as_os_str().to_owned();
     tmp.push(".tmp");
