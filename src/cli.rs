@@ -23,6 +23,8 @@ pub enum Command {
     Check(CheckArgs),
     /// Time the solver on the DualSPHysics peer's flap flume at a few particle counts.
     Bench(BenchArgs),
+    /// Continue a run from the last checkpoint of its log into a new log.
+    Resume(ResumeArgs),
 }
 
 /// A case file and the overrides `run` and `check` share.
@@ -67,6 +69,61 @@ pub struct RunArgs {
     /// No progress output.
     #[arg(long)]
     pub quiet: bool,
+}
+
+#[derive(Debug, Clone, Args)]
+pub struct ResumeArgs {
+    /// The log to continue (finished, interrupted, failed or killed); it is only read.
+    pub log: PathBuf,
+    /// Output file (default: beside the old log, <its name>-resumed-<UTC start>.mcap).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// The new end time, s of simulated time (default: the case's duration).
+    #[arg(long, allow_negative_numbers = true)]
+    pub duration: Option<f64>,
+    /// Change a setting for the continuation, as `run --set` (repeatable); the new log
+    /// records it.
+    #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+    pub set: Vec<String>,
+    /// Continue even if this program cannot continue the log exactly (another version or
+    /// revision, or a case that resolves differently); the new log says so.
+    #[arg(long)]
+    pub allow_mismatch: bool,
+    /// Overwrite an existing --out (never the old log).
+    #[arg(long)]
+    pub force: bool,
+    /// Worker threads (default: all cores). The log is identical whatever the count.
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]
+    pub threads: Option<u16>,
+    /// No progress output.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+impl ResumeArgs {
+    /// Continue `log` into `out` with its own settings: what a sweep does with a run that was
+    /// cut short.
+    pub fn continue_log(log: PathBuf, out: PathBuf) -> Self {
+        ResumeArgs {
+            log,
+            out: Some(out),
+            duration: None,
+            set: Vec::new(),
+            allow_mismatch: false,
+            force: false,
+            threads: None,
+            quiet: true,
+        }
+    }
+
+    /// The overrides for the continuation as `--set` expressions, in the order they apply.
+    pub fn sets(&self) -> Vec<String> {
+        let mut sets = self.set.clone();
+        if let Some(d) = self.duration {
+            sets.push(format!("duration={d}"));
+        }
+        sets
+    }
 }
 
 #[derive(Debug, Args)]
@@ -178,6 +235,39 @@ mod tests {
             a.case.sets(),
             ["a.b=1", "c=x", "duration=2.5", "resolution.dp=0.01"]
         );
+    }
+
+    #[test]
+    fn a_full_resume_command_line_parses() {
+        let cli = parse(&[
+            "resume",
+            "runs/a.mcap",
+            "--out",
+            "b.mcap",
+            "--duration",
+            "3",
+            "--set",
+            "physics.cfl=0.1",
+            "--allow-mismatch",
+            "--force",
+            "--threads",
+            "2",
+            "--quiet",
+        ])
+        .unwrap();
+        let Command::Resume(a) = cli.command else {
+            panic!("expected resume");
+        };
+        assert_eq!(a.log, PathBuf::from("runs/a.mcap"));
+        assert_eq!(a.out, Some(PathBuf::from("b.mcap")));
+        assert_eq!(a.sets(), ["physics.cfl=0.1", "duration=3"]);
+        assert!(a.allow_mismatch && a.force && a.quiet);
+        assert_eq!(a.threads, Some(2));
+        let Command::Resume(bare) = parse(&["resume", "a.mcap"]).unwrap().command else {
+            panic!("expected resume");
+        };
+        assert!(bare.sets().is_empty() && !bare.allow_mismatch && !bare.force);
+        assert_eq!(rejected(&["resume"]), ErrorKind::MissingRequiredArgument);
     }
 
     #[test]

@@ -28,6 +28,30 @@ use crate::wavemaker::{flap_lean, Flap, FlapState};
 /// Particles are put back in cell order every this many steps (memory locality only).
 const REORDER_EVERY: u64 = 16;
 
+/// Everything of a simulation that one step hands to the next, beyond what the case fixes:
+/// what a `/checkpoint` holds so that a resumed run takes the very same steps. The particles
+/// stay in their current (cell) order, since the pair loop's sums follow it; the neighbour
+/// grid, the pressures and the integrator's saved copies are rebuilt from these by the next
+/// evaluation, and the reorder phase is the step counter's.
+#[derive(Debug, Clone, Default)]
+pub struct SolverState {
+    pub particles: Particles,
+    pub t: f64,
+    pub step: u64,
+    pub dt: f64,
+    pub flap_work: f64,
+    pub evaluations: u64,
+    /// The rates at the current state (the leapfrog's aⁿ and Dⁿ, the next time step's limit);
+    /// `flap_moment` is not read again and is not kept.
+    pub rates: Vec<Rate>,
+    /// The kernel correction handed on from the last evaluation (empty without it).
+    pub correction: Vec<[f64; 3]>,
+    /// Flap power at the last evaluation (the leapfrog's trapezoid), W per m.
+    pub last_power: f64,
+    /// The first stable time step, the instability check's reference.
+    pub first_dt: Option<f64>,
+}
+
 /// A running simulation.
 pub struct Simulation {
     pub case: Case,
@@ -422,6 +446,62 @@ impl Simulation {
         let stepped = lap.split();
         self.phases.integration += stepped - (self.phases.evaluation() - evaluation_before);
         checked
+    }
+
+    /// Copy the state the next step reads into `into` (reusing its memory).
+    pub fn save_state(&self, into: &mut SolverState) {
+        into.particles.clone_from(&self.particles);
+        into.t = self.t;
+        into.step = self.step;
+        into.dt = self.dt;
+        into.flap_work = self.flap_work;
+        into.evaluations = self.evaluations;
+        into.rates.clone_from(&self.rates);
+        into.correction.clone_from(&self.correction);
+        into.last_power = self.last_power;
+        into.first_dt = self.first_dt;
+    }
+
+    /// Continue from a saved state: the next step is the one the saved simulation would have
+    /// taken. Refused (with the reason) when the state does not fit this simulation's case,
+    /// e.g. a `--set resolution.dp` that changes the particle count.
+    pub fn restore_state(&mut self, s: SolverState) -> Result<(), String> {
+        let n = self.particles.len();
+        let p = &s.particles;
+        let lens = [p.y.len(), p.vx.len(), p.vy.len(), p.rho.len(), p.mass.len()];
+        if p.len() != n || lens.iter().any(|&l| l != n) || p.id.len() != n || s.rates.len() != n {
+            return Err(format!(
+                "the checkpoint holds {} fluid particles, this case builds {n}",
+                p.len()
+            ));
+        }
+        let mut seen = vec![false; n];
+        for &id in &p.id {
+            match seen.get_mut(id as usize) {
+                Some(b) if !*b => *b = true,
+                _ => return Err(format!("the checkpoint's particle ids are not 0..{n}")),
+            }
+        }
+        if !s.correction.is_empty() && s.correction.len() != n {
+            return Err("the checkpoint's kernel correction does not match its particles".into());
+        }
+        self.particles = s.particles;
+        self.t = s.t;
+        self.step = s.step;
+        self.dt = s.dt;
+        self.flap_work = s.flap_work;
+        self.evaluations = s.evaluations;
+        self.rates = s.rates;
+        // Without the correction in this case, none is applied: drop what was handed on.
+        self.correction = if self.case.physics.kernel_correction > 0.0 {
+            s.correction
+        } else {
+            Vec::new()
+        };
+        self.last_power = s.last_power;
+        self.first_dt = s.first_dt;
+        self.grid_current = false;
+        Ok(())
     }
 
     /// Put the particles (and their current rates) in cell order.

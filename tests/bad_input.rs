@@ -498,6 +498,15 @@ fn negative_or_zero_rates() {
     refuse("flush", "output.flush_interval", |c| {
         c["output"]["flush_interval"] = json!(-1)
     });
+    refuse_with(
+        "checkpoint",
+        "output.checkpoint_interval",
+        "positive",
+        |c| c["output"]["checkpoint_interval"] = json!(0),
+    );
+    refuse("checkpoint-type", "output.checkpoint_interval", |c| {
+        c["output"]["checkpoint_interval"] = json!("often")
+    });
 }
 
 // ---- physics ranges ----

@@ -125,6 +125,10 @@ pub struct Output {
     /// Wall-clock seconds between chunk flushes, so a killed run loses at most this much.
     #[serde(default = "default_flush_interval")]
     pub flush_interval: f64,
+    /// Simulated seconds between `/checkpoint` messages (the full solver state, for
+    /// `wavetank resume`); absent: no checkpoint, not even at a stop by signal or instability.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub checkpoint_interval: Option<f64>,
 }
 
 fn default_flush_interval() -> f64 {

@@ -305,6 +305,9 @@ impl Case {
                 ),
             );
         }
+        if let Some(dt) = o.checkpoint_interval {
+            positive("output.checkpoint_interval", dt)?;
+        }
         self.validate_physics()
     }
 

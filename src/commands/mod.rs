@@ -3,6 +3,7 @@
 
 mod bench;
 mod check;
+pub mod resume;
 mod run;
 
 use std::path::Path;
@@ -12,6 +13,7 @@ use crate::cli::CaseArgs;
 
 pub use bench::{bench, BenchResult};
 pub use check::check;
+pub use resume::resume;
 pub use run::run;
 
 /// How a command that was not refused ended. Everything it had to say has been printed.

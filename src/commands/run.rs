@@ -9,7 +9,7 @@ use std::sync::Arc;
 use crate::check::Resources;
 use crate::cli::RunArgs;
 use crate::log::writer::{LogWriter, RunInfo};
-use crate::run::{run_with_log, signal_name, Outcome, Progress, RunOptions};
+use crate::run::{run_with_log, signal_name, Outcome, Progress, RunOptions, RunReport};
 use crate::simulation::Simulation;
 use crate::utc;
 
@@ -57,26 +57,7 @@ pub fn run(args: &RunArgs) -> Result<Ended, Refused> {
         }
         eprintln!("warning: the case {why}; running anyway (--force)");
     }
-    if let Some(n) = args.threads {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n as usize)
-            .build_global()
-            .map_err(|e| Refused::BadInput(format!("--threads: {e}")))?;
-    }
-    // Handlers first, so a signal while the log is being created still finishes it. A second
-    // signal while the run is finishing only sets the flag again: the log is finished once.
-    let stop = Arc::new(AtomicUsize::new(0));
-    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        signal_hook::flag::register_usize(sig, Arc::clone(&stop), sig as usize)
-            .map_err(|e| Refused::CannotStart(format!("cannot install the signal handler: {e}")))?;
-    }
-    let progress = if args.quiet {
-        Progress::Quiet
-    } else if std::io::stderr().is_terminal() {
-        Progress::Bar
-    } else {
-        Progress::Lines
-    };
+    let (stop, progress) = start(args.threads, args.quiet)?;
     if progress != Progress::Quiet {
         eprintln!("{}", res.render());
     }
@@ -96,8 +77,45 @@ pub fn run(args: &RunArgs) -> Result<Ended, Refused> {
         max_steps: None,
     };
     let r = run_with_log(sim, &opts, log);
+    let ended = report(&r, &out);
+    println!("{}", out.display());
+    Ok(ended)
+}
+
+/// What `run` and `resume` set up before the run: the thread pool, the signal handlers (first,
+/// so a signal while the log is being created still finishes it; a second signal while the run
+/// is finishing only sets the flag again: the log is finished once) and the progress display.
+pub(super) fn start(
+    threads: Option<u16>,
+    quiet: bool,
+) -> Result<(Arc<AtomicUsize>, Progress), Refused> {
+    if let Some(n) = threads {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n as usize)
+            .build_global()
+            .map_err(|e| Refused::BadInput(format!("--threads: {e}")))?;
+    }
+    // Handlers first, so a signal while the log is being created still finishes it. A second
+    // signal while the run is finishing only sets the flag again: the log is finished once.
+    let stop = Arc::new(AtomicUsize::new(0));
+    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
+        signal_hook::flag::register_usize(sig, Arc::clone(&stop), sig as usize)
+            .map_err(|e| Refused::CannotStart(format!("cannot install the signal handler: {e}")))?;
+    }
+    let progress = if quiet {
+        Progress::Quiet
+    } else if std::io::stderr().is_terminal() {
+        Progress::Bar
+    } else {
+        Progress::Lines
+    };
+    Ok((stop, progress))
+}
+
+/// Say on stderr how the run ended; how the command ended.
+pub(super) fn report(r: &RunReport, out: &Path) -> Ended {
     let rate = r.particles as f64 * r.steps as f64 / r.wall_seconds.max(1e-9);
-    let ended = match &r.outcome {
+    match &r.outcome {
         Outcome::Finished => {
             eprintln!(
                 "finished t = {:.3} s: {} steps, {} particles, {:.1} s wall ({:.2e} particle-steps/s)",
@@ -133,7 +151,5 @@ pub fn run(args: &RunArgs) -> Result<Ended, Refused> {
             );
             Ended::RunFailed
         }
-    };
-    println!("{}", out.display());
-    Ok(ended)
+    }
 }

@@ -14,6 +14,7 @@ pub const TOPIC_ENERGY: &str = "/energy";
 pub const TOPIC_SOLVER: &str = "/solver";
 pub const TOPIC_PARTICLES: &str = "/particles";
 pub const TOPIC_EVENTS: &str = "/events";
+pub const TOPIC_CHECKPOINT: &str = "/checkpoint";
 /// Prefix of the per-gauge topics `/gauges/<name>`.
 pub const TOPIC_GAUGE_PREFIX: &str = "/gauges/";
 
@@ -223,6 +224,74 @@ pub struct Log {
     pub line: u32,
 }
 schema!(Log, "foxglove.Log", "log.schema.json");
+
+/// The sampling clocks at a checkpoint: the index of the next sample each one takes (sample
+/// k of a clock at `rate` is due at k / rate; the checkpoint clock's rate is
+/// 1 / `output.checkpoint_interval`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct CheckpointClocks {
+    pub gauges: u64,
+    pub surface: u64,
+    pub energy: u64,
+    pub snapshot: u64,
+    pub checkpoint: u64,
+}
+
+/// When each sampled group was last written (`None`: not yet), so the samples a stop writes
+/// are not written twice.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CheckpointLastSampled {
+    pub gauges: Option<f64>,
+    pub surface: Option<f64>,
+    pub energy: Option<f64>,
+    pub snapshot: Option<f64>,
+}
+
+/// The full solver state at a simulated time (`/checkpoint`), from which `wavetank resume`
+/// continues exactly. Numbers are JSON numbers written in their shortest exact form (they read
+/// back to the same bits); the per-particle arrays are base64 of little-endian arrays in the
+/// particles' current memory order (`id` maps it to the ids of `/particles`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Checkpoint {
+    /// Simulation time, s.
+    pub t: f64,
+    /// Steps taken.
+    pub step: u64,
+    /// The last time step taken, s.
+    pub dt: f64,
+    /// Rate evaluations so far.
+    pub evaluations: u64,
+    /// ∫ power dt so far, J per m (`/energy.flap_work`).
+    pub flap_work: f64,
+    /// Flap power at the last evaluation, W per m.
+    pub last_power: f64,
+    /// The first stable time step, s (the instability check's reference; `None` before the
+    /// first step).
+    pub first_dt: Option<f64>,
+    /// Σ m g y at t = 0, J per m: the reference of `/energy.potential`.
+    pub potential0: f64,
+    pub clocks: CheckpointClocks,
+    pub last_sampled: CheckpointLastSampled,
+    /// Fluid particles n.
+    pub particles: u64,
+    /// float64[n] each: position (m), velocity (m/s), density (kg/m³), mass (kg per m).
+    pub x: String,
+    pub y: String,
+    pub vx: String,
+    pub vy: String,
+    pub rho: String,
+    pub mass: String,
+    /// uint32[n]: the particle ids.
+    pub id: String,
+    /// float64[n] each: the rates at this state, m/s² and kg/(m³ s).
+    pub ax: String,
+    pub ay: String,
+    pub drho: String,
+    /// float64[3n] (B_xx, B_xy, B_yy per particle): the kernel correction handed on to the
+    /// next evaluation; empty without `physics.kernel_correction`.
+    pub correction: String,
+}
+schema!(Checkpoint, "wavetank.Checkpoint", "checkpoint.schema.json");
 
 /// The particle cloud's packed layout, kept under its historical path.
 pub use super::point_cloud as particle_layout;

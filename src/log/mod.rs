@@ -4,5 +4,6 @@
 
 pub mod messages;
 pub mod point_cloud;
+pub mod reader;
 pub mod sink;
 pub mod writer;

@@ -89,11 +89,24 @@ pub struct LogWriter<W: Write + Seek = BufWriter<File>> {
     last_t: Option<f64>,
     /// Simulation time of the last message known to be in the file (pushed by a flush), s.
     flushed_t: Option<f64>,
+    /// Keys added to every `run` record (a resumed run's origin).
+    run_extra: BTreeMap<String, String>,
 }
 
 impl LogWriter {
     /// Create the log at `path` (refusing to overwrite unless `force`) and register every channel.
     pub fn create(path: &Path, force: bool, case: &Case, info: RunInfo) -> Result<Self, LogError> {
+        Self::create_with(path, force, case, info, BTreeMap::new())
+    }
+
+    /// [`LogWriter::create`] with `run_extra` added to every `run` record.
+    pub fn create_with(
+        path: &Path,
+        force: bool,
+        case: &Case,
+        info: RunInfo,
+        run_extra: BTreeMap<String, String>,
+    ) -> Result<Self, LogError> {
         let io = |source| LogError::Io {
             path: path.to_path_buf(),
             source,
@@ -104,7 +117,7 @@ impl LogWriter {
             File::options().write(true).create_new(true).open(path)
         }
         .map_err(io)?;
-        Self::new(BufWriter::new(file), path, case, info).inspect_err(|_| {
+        Self::new_with(BufWriter::new(file), path, case, info, run_extra).inspect_err(|_| {
             // Nothing usable was written (the header or first flush failed, e.g. a full disk):
             // leave no half-made regular file behind (never remove a device such as /dev/full).
             if std::fs::metadata(path).is_ok_and(|m| m.is_file()) {
@@ -116,6 +129,17 @@ impl LogWriter {
 
 impl<W: Write + Seek> LogWriter<W> {
     pub fn new(w: W, path: &Path, case: &Case, info: RunInfo) -> Result<Self, LogError> {
+        Self::new_with(w, path, case, info, BTreeMap::new())
+    }
+
+    /// [`LogWriter::new`] with `run_extra` added to every `run` record.
+    pub fn new_with(
+        w: W,
+        path: &Path,
+        case: &Case,
+        info: RunInfo,
+        run_extra: BTreeMap<String, String>,
+    ) -> Result<Self, LogError> {
         let mc = |source| LogError::from_mcap(path, source);
         let writer = WriteOptions::new()
             .compression(Some(Compression::Zstd))
@@ -139,6 +163,7 @@ impl<W: Write + Seek> LogWriter<W> {
             flush_interval: Duration::from_secs_f64(case.output.flush_interval),
             last_t: None,
             flushed_t: None,
+            run_extra,
         };
         for g in &case.gauges {
             let mut meta = BTreeMap::new();
@@ -151,6 +176,11 @@ impl<W: Write + Seek> LogWriter<W> {
         log.channel::<messages::Solver>(messages::TOPIC_SOLVER, BTreeMap::new())?;
         log.channel::<messages::PointCloud>(messages::TOPIC_PARTICLES, BTreeMap::new())?;
         log.channel::<messages::Log>(messages::TOPIC_EVENTS, BTreeMap::new())?;
+        // Only when asked for: a log without checkpoints is what it was before they existed.
+        if case.output.checkpoint_interval.is_some() {
+            let topic = messages::TOPIC_CHECKPOINT;
+            log.channel::<messages::Checkpoint>(topic, BTreeMap::new())?;
+        }
         let mut case_meta = BTreeMap::new();
         case_meta.insert("json".to_string(), case.to_json_pretty());
         log.metadata(messages::METADATA_CASE, case_meta)?;
@@ -201,6 +231,7 @@ impl<W: Write + Seek> LogWriter<W> {
         m.insert("command".into(), self.info.command.clone());
         m.insert("status".into(), status.as_str().into());
         m.insert("end_t".into(), format!("{end_t}"));
+        m.extend(self.run_extra.clone());
         self.metadata(messages::METADATA_RUN, m)
     }
 
@@ -233,6 +264,43 @@ impl<W: Write + Seek> LogWriter<W> {
             )
             .map_err(|e| self.mcap_err(e))?;
         self.last_t = Some(t);
+        if self.last_flush.elapsed() >= self.flush_interval {
+            self.flush()?;
+        }
+        Ok(())
+    }
+
+    /// Copy a message of another log as it is (payload, times and sequence number): a
+    /// resumed log's messages from before its checkpoint. The sequence numbering goes on from
+    /// the copied message's.
+    pub fn copy(
+        &mut self,
+        topic: &str,
+        log_time: u64,
+        publish_time: u64,
+        sequence: u32,
+        data: &[u8],
+    ) -> Result<(), LogError> {
+        let channel_id = *self
+            .channels
+            .get(topic)
+            .ok_or_else(|| LogError::UnknownTopic {
+                path: self.path.clone(),
+                topic: topic.to_string(),
+            })?;
+        self.sequence = sequence;
+        self.writer
+            .write_to_known_channel(
+                &MessageHeader {
+                    channel_id,
+                    sequence,
+                    log_time,
+                    publish_time,
+                },
+                data,
+            )
+            .map_err(|e| self.mcap_err(e))?;
+        self.last_t = Some(log_time as f64 * 1e-9);
         if self.last_flush.elapsed() >= self.flush_interval {
             self.flush()?;
         }

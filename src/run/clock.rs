@@ -29,6 +29,16 @@ impl Clock {
         t >= self.due_time() - 1e-12
     }
 
+    /// Index of the next sample (what a checkpoint keeps of the clock).
+    pub(super) fn next_index(&self) -> u64 {
+        self.next
+    }
+
+    /// The clock of a checkpoint: the next sample it takes is sample `next`.
+    pub(super) fn set_next_index(&mut self, next: u64) {
+        self.next = next;
+    }
+
     /// Mark every sample due at `t` as taken.
     pub(super) fn tick(&mut self, t: f64) {
         while self.due(t) {
@@ -44,6 +54,10 @@ pub(super) struct Clocks {
     /// `/energy`, `/flap` and `/solver`.
     pub(super) energy: Clock,
     pub(super) snapshot: Clock,
+    /// `/checkpoint`, every `output.checkpoint_interval` from the first interval on (rate 0:
+    /// none). Steps do not land on it: a checkpoint is taken at the end of the first step at or
+    /// past its time, so asking for checkpoints changes no other channel.
+    pub(super) checkpoint: Clock,
 }
 
 impl Clocks {
@@ -53,6 +67,10 @@ impl Clocks {
             surface: Clock::new(o.surface_rate),
             energy: Clock::new(o.energy_rate),
             snapshot: Clock::new(o.snapshot_rate),
+            checkpoint: Clock {
+                rate: o.checkpoint_interval.map_or(0.0, |dt| 1.0 / dt),
+                next: 1,
+            },
         }
     }
 

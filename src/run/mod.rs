@@ -4,8 +4,10 @@
 //!
 //! [`run_with_log`] is the loop and the ending; `clock` decides when samples are due and how
 //! long the next step may be so it lands on them, `sampler` turns the state into messages,
-//! `progress` is what the user sees on stderr meanwhile.
+//! `progress` is what the user sees on stderr meanwhile, `checkpoint` packs the state for
+//! `/checkpoint` and [`resume_with_log`] continues from one.
 
+mod checkpoint;
 mod clock;
 mod progress;
 mod sampler;
@@ -17,8 +19,10 @@ use crate::integrator::Instability;
 use crate::log::messages;
 use crate::log::sink::Sink;
 use crate::log::writer::{LogError, RunStatus};
-use crate::simulation::Simulation;
+use crate::simulation::{Simulation, SolverState};
 use crate::timing::{Lap, PhaseTimes};
+
+pub use checkpoint::unpack as unpack_checkpoint;
 
 use clock::Clocks;
 pub use progress::Progress;
@@ -73,10 +77,29 @@ pub fn run_with_log<L: Sink + Send>(sim: Simulation, opts: &RunOptions, log: L) 
     // The loop runs on a worker of the thread pool, so each parallel loop of a step starts on
     // threads that are awake: started from outside the pool, every one of them (a dozen a
     // step) would first wake a sleeping worker.
-    rayon::scope(|_| run_loop(sim, opts, log))
+    rayon::scope(|_| run_loop(sim, opts, log, None))
 }
 
-fn run_loop<L: Sink>(mut sim: Simulation, opts: &RunOptions, mut log: L) -> RunReport {
+/// Continue a run from `checkpoint` as if it had never stopped: `sim` already holds the
+/// checkpoint's solver state ([`Simulation::restore_state`] of [`unpack_checkpoint`]), and
+/// `log` already holds the old log's messages up to the checkpoint. The samplers and clocks
+/// take up where the checkpoint left them, so the same case gives the same messages a run
+/// without the stop would have written.
+pub fn resume_with_log<L: Sink + Send>(
+    sim: Simulation,
+    checkpoint: &messages::Checkpoint,
+    opts: &RunOptions,
+    log: L,
+) -> RunReport {
+    rayon::scope(|_| run_loop(sim, opts, log, Some(checkpoint)))
+}
+
+fn run_loop<L: Sink>(
+    mut sim: Simulation,
+    opts: &RunOptions,
+    mut log: L,
+    resumed: Option<&messages::Checkpoint>,
+) -> RunReport {
     let started = Instant::now();
     let mut lap = Lap::start();
     let mut out = Sampler::new(&mut sim);
@@ -87,9 +110,21 @@ fn run_loop<L: Sink>(mut sim: Simulation, opts: &RunOptions, mut log: L) -> RunR
         message: e.to_string(),
         flushed_t: log.flushed_t(),
     };
-    let mut outcome = match out.sample_due(&mut sim, &mut clocks, &mut log, true) {
-        Ok(()) => None,
-        Err(e) => Some(log_failed(e, &log)),
+    let checkpointing = sim.case.output.checkpoint_interval.is_some();
+    // With checkpoints: the state before the step being taken (a failed step's checkpoint is
+    // of the last good state), and the step of the last checkpoint written.
+    let mut before = SolverState::default();
+    let mut last_checkpoint = None;
+    let mut outcome = match resumed {
+        Some(c) => {
+            checkpoint::restore_run(c, &mut out, &mut clocks);
+            last_checkpoint = Some(c.step);
+            None
+        }
+        None => match out.sample_due(&mut sim, &mut clocks, &mut log, true) {
+            Ok(()) => None,
+            Err(e) => Some(log_failed(e, &log)),
+        },
     };
     sim.phases.sampling += lap.split();
     while outcome.is_none() {
@@ -105,6 +140,9 @@ fn run_loop<L: Sink>(mut sim: Simulation, opts: &RunOptions, mut log: L) -> RunR
         // Land exactly on the next sample time (or the end), never overshoot it.
         let target = clocks.next_time().min(duration);
         let (dt, landing) = clock::step_towards(sim.t, target, sim.stable_dt());
+        if checkpointing {
+            sim.save_state(&mut before);
+        }
         if let Err(e) = sim.advance(dt) {
             outcome = Some(Outcome::Failed(e));
             break;
@@ -113,7 +151,14 @@ fn run_loop<L: Sink>(mut sim: Simulation, opts: &RunOptions, mut log: L) -> RunR
             sim.t = target;
         }
         let mut lap = Lap::start();
-        let sampled = out.sample_due(&mut sim, &mut clocks, &mut log, false);
+        let mut sampled = out.sample_due(&mut sim, &mut clocks, &mut log, false);
+        if sampled.is_ok() && clocks.checkpoint.due(sim.t) {
+            clocks.checkpoint.tick(sim.t);
+            sim.save_state(&mut before);
+            let c = checkpoint::pack(&before, &out, &clocks);
+            sampled = write_checkpoint(&mut log, &c);
+            last_checkpoint = Some(sim.step);
+        }
         sim.phases.sampling += lap.split();
         if let Err(e) = sampled {
             outcome = Some(log_failed(e, &log));
@@ -129,7 +174,23 @@ fn run_loop<L: Sink>(mut sim: Simulation, opts: &RunOptions, mut log: L) -> RunR
             sim.t
         );
     }
-    let outcome = match finish_log(&mut sim, &mut out, log, outcome) {
+    // The checkpoint of a stop, unless one of that very state was just written: of the state
+    // reached (finished, interrupted: the loop stopped between steps), or of the last good
+    // state before a failed step. It goes before the stop's event and final samples, so a
+    // resumed log holds exactly the messages of a run that did not stop.
+    let stop_state = match &outcome {
+        Outcome::Finished | Outcome::Interrupted(_) => {
+            sim.save_state(&mut before);
+            Some(&before)
+        }
+        Outcome::Failed(_) => Some(&before),
+        Outcome::LogFailed { .. } => None,
+    };
+    let stop_checkpoint = stop_state
+        .filter(|s| checkpointing && last_checkpoint != Some(s.step))
+        .map(|s| checkpoint::pack(s, &out, &clocks));
+    let ended = finish_log(&mut sim, &mut out, log, outcome, stop_checkpoint.as_ref());
+    let outcome = match ended {
         Ok(o) => o,
         Err((e, flushed_t)) => Outcome::LogFailed {
             message: e.to_string(),
@@ -155,6 +216,7 @@ fn finish_log<L: Sink>(
     out: &mut Sampler,
     mut log: L,
     outcome: Outcome,
+    checkpoint: Option<&messages::Checkpoint>,
 ) -> Result<Outcome, (LogError, Option<f64>)> {
     let status = match &outcome {
         Outcome::Finished => RunStatus::Finished,
@@ -163,6 +225,9 @@ fn finish_log<L: Sink>(
         Outcome::LogFailed { .. } => return Ok(outcome),
     };
     let mut write = || -> Result<(), LogError> {
+        if let Some(c) = checkpoint {
+            write_checkpoint(&mut log, c)?;
+        }
         match &outcome {
             Outcome::Failed(e) => {
                 out.event(&mut log, sim.t, messages::log_level::ERROR, &e.to_string())?;
@@ -190,6 +255,12 @@ fn finish_log<L: Sink>(
     log.finish(status, sim.t).map_err(|e| (e, flushed))?;
     sim.phases.sampling += lap.split();
     Ok(outcome)
+}
+
+/// Write a checkpoint and flush it, so a run killed after this keeps it.
+fn write_checkpoint<L: Sink>(log: &mut L, c: &messages::Checkpoint) -> Result<(), LogError> {
+    log.write(messages::TOPIC_CHECKPOINT, c.t, c)?;
+    log.flush()
 }
 
 /// The usual name of the signals a run stops on.

@@ -61,6 +61,32 @@ impl Sampler {
         }
     }
 
+    /// The energy reference and when each group was last written, for a checkpoint.
+    pub(super) fn memory(&self) -> (f64, messages::CheckpointLastSampled) {
+        let known = |t: f64| (!t.is_nan()).then_some(t);
+        let last = messages::CheckpointLastSampled {
+            gauges: known(self.last_gauges),
+            surface: known(self.last_surface),
+            energy: known(self.last_energy),
+            snapshot: known(self.last_snapshot),
+        };
+        (self.potential0, last)
+    }
+
+    /// Take up a checkpoint's energy reference and sample times.
+    pub(super) fn restore_memory(
+        &mut self,
+        potential0: f64,
+        last: messages::CheckpointLastSampled,
+    ) {
+        let t = |v: Option<f64>| v.unwrap_or(f64::NAN);
+        self.potential0 = potential0;
+        self.last_gauges = t(last.gauges);
+        self.last_surface = t(last.surface);
+        self.last_energy = t(last.energy);
+        self.last_snapshot = t(last.snapshot);
+    }
+
     pub(super) fn sample_due<L: Sink>(
         &mut self,
         sim: &mut Simulation,

@@ -55,6 +55,20 @@ pub fn describe(log: &log_reader::Log) -> String {
             if let Some(c) = run.get("command") {
                 let _ = writeln!(s, "command   {c}");
             }
+            // A resumed log is one run: the messages before the checkpoint are the old log's.
+            if let Some(from) = run.get("resumed_from") {
+                let _ = writeln!(
+                    s,
+                    "resumed   from {from} at t = {} s (step {}){}{}",
+                    g("resumed_at_t"),
+                    g("resumed_at_step"),
+                    run.get("resumed_with")
+                        .map_or(String::new(), |w| format!(", with {w}")),
+                    run.get("mismatch").map_or(String::new(), |m| format!(
+                        "; NOT an exact continuation: {m}"
+                    )),
+                );
+            }
             if log.truncated.is_some() && g("status") == "running" {
                 let _ = writeln!(
                     s,
