@@ -219,6 +219,59 @@ fn a_killed_run_resumes_exactly() {
     let report: Value = serde_json::from_slice(&report.stdout).unwrap();
     assert_eq!(report["status"], "finished");
     assert!(report["truncated"].is_null());
+    checkpoints_keep_the_contract(&straight);
+}
+
+/// Every checkpoint validates against schemas/checkpoint.schema.json, and the contract's
+/// independent readers accept a log with checkpoints.
+fn checkpoints_keep_the_contract(path: &Path) {
+    let schema_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("schemas/checkpoint.schema.json");
+    let schema: Value =
+        serde_json::from_str(&std::fs::read_to_string(schema_path).unwrap()).unwrap();
+    let validator = jsonschema::validator_for(&schema).expect("a valid JSON Schema");
+    let log = read_stored(path).unwrap();
+    let mut n = 0;
+    for m in log
+        .messages
+        .iter()
+        .filter(|m| m.topic == messages::TOPIC_CHECKPOINT)
+    {
+        let v: Value = serde_json::from_slice(&m.data).unwrap();
+        let errors: Vec<String> = validator.iter_errors(&v).map(|e| e.to_string()).collect();
+        assert!(
+            errors.is_empty(),
+            "checkpoint at {} ns: {errors:?}",
+            m.log_time
+        );
+        n += 1;
+    }
+    assert_eq!(
+        n,
+        (T / INTERVAL).round() as usize,
+        "one checkpoint per interval"
+    );
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/contract/check-log");
+    if !script.is_file() {
+        common::skip("../shared/contract/check-log is missing");
+        return;
+    }
+    let out = Command::new(&script)
+        .arg(path)
+        .output()
+        .expect("check-log runs");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    if out.status.code() == Some(2) {
+        common::skip("check-log could not set up its readers (exit 2)");
+        return;
+    }
+    assert!(
+        out.status.success(),
+        "check-log rejects a log with checkpoints:\n{text}"
+    );
 }
 
 /// Ctrl-C: the stop writes a checkpoint of the state it stopped at, before its event and final

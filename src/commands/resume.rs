@@ -238,7 +238,9 @@ pub fn resume(args: &ResumeArgs) -> Result<Ended, Refused> {
         progress,
         max_steps: None,
     };
-    let r = resume_with_log(sim, cp, &opts, log);
+    let mut r = resume_with_log(sim, cp, &opts, log);
+    // The steps this process took, for the rate it reports.
+    r.steps -= cp.step;
     let ended = report(&r, &out);
     println!("{}", out.display());
     Ok(ended)

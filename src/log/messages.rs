@@ -239,7 +239,7 @@ pub struct CheckpointClocks {
 
 /// When each sampled group was last written (`None`: not yet), so the samples a stop writes
 /// are not written twice.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
 pub struct CheckpointLastSampled {
     pub gauges: Option<f64>,
     pub surface: Option<f64>,
