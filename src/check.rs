@@ -179,6 +179,14 @@ impl Resources {
         state as f64 + 36.0 + 48.0 + 50.0
     }
 
+    /// What checkpoints add per fluid particle, bytes: the copy of the state kept before each
+    /// step (the `Particles` arrays, the rates and the kernel correction: 108), and a
+    /// checkpoint being written (100 bytes a particle, base64 in the message and again in its
+    /// JSON: 2 × 134, plus one array's raw bytes: 8).
+    pub fn checkpoint_bytes_per_fluid_particle() -> f64 {
+        (6 * 8 + 4 + std::mem::size_of::<Rate>() + 3 * 8) as f64 + 2.0 * 134.0 + 8.0
+    }
+
     /// Per wall particle: eight f64 and the kind (twice, as above), the flap's body frame, the
     /// wall grid's indices, the pressure extrapolation and the snapshot.
     pub fn bytes_per_wall_particle() -> f64 {
@@ -218,8 +226,10 @@ impl Resources {
         let cells = ((len + lean + 2.0 * support) / support).ceil()
             * ((top + 2.0 * support) / support).ceil();
         let grids = if walls > 0.0 { 2.0 } else { 1.0 };
+        let checkpoints = case.output.checkpoint_interval.map_or(0.0, |_| 1.0);
         let memory_bytes = FIXED_MEMORY
             + fluid * Self::bytes_per_fluid_particle()
+            + checkpoints * fluid * Self::checkpoint_bytes_per_fluid_particle()
             + walls * Self::bytes_per_wall_particle()
             + grids * cells * 12.0;
         Resources {
@@ -227,7 +237,8 @@ impl Resources {
             wall_particles: walls,
             grid_cells: cells,
             memory_bytes,
-            log_bytes: Self::log_bytes(case, fluid + walls),
+            log_bytes: Self::log_bytes(case, fluid + walls)
+                + Self::checkpoint_log_bytes(case, fluid),
         }
     }
 
@@ -243,6 +254,14 @@ impl Resources {
             + d * o.surface_rate * (100.0 + MESSAGE_OVERHEAD + 20.0 * surface_points)
             + d * o.energy_rate * (600.0 + 3.0 * MESSAGE_OVERHEAD)
             + snapshots * (400.0 + MESSAGE_OVERHEAD + SNAPSHOT_BYTES_PER_PARTICLE * particles)
+    }
+
+    /// The checkpoints' share of the log before compression: one every interval and one at
+    /// the stop, 134 bytes (base64) a fluid particle each.
+    pub fn checkpoint_log_bytes(case: &Case, fluid: f64) -> f64 {
+        case.output.checkpoint_interval.map_or(0.0, |dt| {
+            (case.duration / dt + 1.0).floor() * (2000.0 + MESSAGE_OVERHEAD + 134.0 * fluid)
+        })
     }
 
     /// Why the machine cannot take this run (memory or, when `out_dir` is given, disk), or
