@@ -509,6 +509,14 @@ fn resume_refuses_what_it_cannot_continue_exactly() {
         2,
     );
     assert!(again.contains("exists (use --force"), "{again}");
+    // What a sweep asks before it resumes a run instead of starting it again.
+    use wavetank::commands::resume::resumable;
+    let none = resumable(&plain).err().expect("no checkpoint");
+    assert!(none.contains("no complete checkpoint"), "{none}");
+    let found = resumable(&ours).unwrap();
+    assert!(found.mismatches.is_empty(), "{:?}", found.mismatches);
+    assert_eq!(found.checkpoint.t, 0.2);
+    assert_eq!(resumable(&other).unwrap().mismatches.len(), 2);
     // A finished log's last checkpoint is at its end: it continues only to a later time.
     let at_end = resume(&[ours.to_str().unwrap(), "--out", o, "--force"], 2);
     assert!(at_end.contains("--duration"), "{at_end}");
