@@ -177,6 +177,7 @@ fn log_has_every_channel_schema_encoding_and_metadata() {
         "command",
         "status",
         "end_t",
+        "wall_seconds",
     ] {
         assert!(keys.contains(&k), "run metadata lacks {k}: {keys:?}");
     }
@@ -191,6 +192,8 @@ fn log_has_every_channel_schema_encoding_and_metadata() {
     );
     let end_t: f64 = run["end_t"].parse().unwrap();
     assert_eq!(end_t, num(&r.case, "duration"), "end_t");
+    let wall: f64 = run["wall_seconds"].parse().unwrap();
+    assert!(wall > 0.0 && wall.is_finite(), "wall_seconds: {wall}");
     let s = &run["started_utc"];
     let b = s.as_bytes();
     assert!(

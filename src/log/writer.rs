@@ -84,6 +84,8 @@ pub struct LogWriter<W: Write + Seek = BufWriter<File>> {
     sequence: u32,
     info: RunInfo,
     last_flush: Instant,
+    /// When the log was created: the `run` record's `wall_seconds` count from here.
+    created: Instant,
     flush_interval: Duration,
     /// Simulation time of the last message written, s.
     last_t: Option<f64>,
@@ -136,6 +138,7 @@ impl<W: Write + Seek> LogWriter<W> {
             sequence: 0,
             info,
             last_flush: Instant::now(),
+            created: Instant::now(),
             flush_interval: Duration::from_secs_f64(case.output.flush_interval),
             last_t: None,
             flushed_t: None,
@@ -201,6 +204,11 @@ impl<W: Write + Seek> LogWriter<W> {
         m.insert("command".into(), self.info.command.clone());
         m.insert("status".into(), status.as_str().into());
         m.insert("end_t".into(), format!("{end_t}"));
+        // Wall-clock seconds since the log was opened (DESIGN.md §3: `wall_seconds` at the stop).
+        m.insert(
+            "wall_seconds".into(),
+            format!("{:.3}", self.created.elapsed().as_secs_f64()),
+        );
         self.metadata(messages::METADATA_RUN, m)
     }
 

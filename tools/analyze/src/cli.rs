@@ -47,9 +47,62 @@ pub enum Command {
         #[arg(long, default_value_t = 1e-12, value_name = "A")]
         atol: f64,
         /// Compare only topics matching this glob (`*` any run of characters, `?` one).
-        #[arg(long, value_name = "GLOB")]
+        #[arg(long, value_name = "GLOB", conflicts_with = "metrics")]
         topic: Option<String>,
+        /// Compare the report's metrics (gauge heights and periods, wavelength, decay,
+        /// reflection) instead of the channels; exit 1 when one moved beyond its tolerance.
+        #[arg(long)]
+        metrics: bool,
+        /// Override a metric's tolerance (with --metrics): height=0.01, period=0.002,
+        /// wavelength=0.004 (relative), decay=0.5 (%/λ), reflection=0.01 (absolute).
+        #[arg(long, value_name = "NAME=VALUE", value_parser = parse_metric_tol, requires = "metrics")]
+        metric_tol: Vec<(String, f64)>,
+        /// Print one JSON object (with --metrics): each metric with both values, the
+        /// difference and the tolerance.
+        #[arg(long, requires = "metrics")]
+        json: bool,
     },
+    /// Index every log under DIR into an SQLite catalogue (incremental; the database is a cache).
+    Catalogue {
+        dir: PathBuf,
+        /// The database (default DIR/.wavetank-catalogue.sqlite).
+        #[arg(long, value_name = "FILE")]
+        db: Option<PathBuf>,
+    },
+    /// Find runs by parameter or result: index DIR, then select from a view of the catalogue.
+    Query {
+        dir: PathBuf,
+        /// A WHERE, ORDER BY or LIMIT clause, e.g. "WHERE wavemaker_period > 1.0 ORDER BY path".
+        clause: Option<String>,
+        /// The database (default DIR/.wavetank-catalogue.sqlite).
+        #[arg(long, value_name = "FILE")]
+        db: Option<PathBuf>,
+        /// The view: catalogue (every run present), latest (per case), validation, gauge_rows,
+        /// runs (the table, removed rows and JSON texts included).
+        #[arg(long, default_value = "catalogue", value_name = "NAME")]
+        view: String,
+        /// Only these columns, comma separated.
+        #[arg(long, value_name = "A,B,…")]
+        columns: Option<String>,
+        /// Print a JSON array of objects.
+        #[arg(long, conflicts_with = "csv")]
+        json: bool,
+        /// Print CSV.
+        #[arg(long)]
+        csv: bool,
+    },
+}
+
+/// `NAME=VALUE` with VALUE a number (the name is checked against the metrics later).
+pub fn parse_metric_tol(s: &str) -> Result<(String, f64), String> {
+    let (k, v) = s
+        .split_once('=')
+        .ok_or_else(|| format!("expected NAME=VALUE, got `{s}`"))?;
+    let x: f64 = v
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{v}` is not a number"))?;
+    Ok((k.trim().to_string(), x))
 }
 
 /// `T0:T1` with T0 < T1, both finite.
@@ -144,6 +197,7 @@ mod tests {
                 rtol,
                 atol,
                 topic,
+                ..
             } => {
                 assert_eq!((a, b), (PathBuf::from("a.mcap"), PathBuf::from("b.mcap")));
                 assert_eq!((rtol, atol), (1e-6, 0.0));

@@ -1,6 +1,8 @@
 //! `diff A.mcap B.mcap [--rtol R] [--atol A] [--topic GLOB]`: are two logs the same run?
 //!
-//! In order: the `case` metadata (a changed case is said first, since every other difference
+//! In order: the program that wrote each log (version and revision from the `run` metadata;
+//! printed, not counted as a difference, since the same results from new code are the point),
+//! the `case` metadata (a changed case is said first, since every other difference
 //! follows from it), whether the logs are identical as DESIGN.md §3 defines it (same topics,
 //! and for every message the same log_time, publish_time and decoded payload bit for bit; the
 //! `run` metadata and chunk boundaries do not count), then topics, message counts, messages
@@ -59,7 +61,7 @@ pub fn run(
     })
 }
 
-fn load(p: &Path) -> Result<Log, Error> {
+pub(crate) fn load(p: &Path) -> Result<Log, Error> {
     let log = log_reader::read(p)?;
     if let Some(t) = &log.truncated {
         return Err(Error::Truncated {
@@ -75,6 +77,9 @@ pub fn compare(a: &Log, b: &Log, tol: Tol, topic: Option<&str>) -> (String, bool
     let mut s = String::new();
     let mut differs = false;
     let _ = writeln!(s, "A: {}\nB: {}", a.path, b.path);
+
+    // 0. The code that wrote them: said first, not counted (the data decide).
+    let _ = writeln!(s, "{}", program_line(a, b));
 
     // 1. The case.
     match (a.case_json(), b.case_json()) {
@@ -207,6 +212,30 @@ pub fn compare(a: &Log, b: &Log, tol: Tol, topic: Option<&str>) -> (String, bool
     (s, differs)
 }
 
+/// The program that wrote a log: the last `run` record's version and revision (`?` where the
+/// record lacks one).
+pub(crate) fn program(l: &Log) -> (String, String) {
+    let run = l.metadata_last(wavetank::messages::METADATA_RUN);
+    let get = |k: &str| {
+        run.and_then(|r| r.get(k))
+            .cloned()
+            .unwrap_or_else(|| "?".into())
+    };
+    (get("version"), get("revision"))
+}
+
+/// `program: same (…)` or `program: DIFFERENT (A: …; B: …)`.
+pub(crate) fn program_line(a: &Log, b: &Log) -> String {
+    let ((va, ra), (vb, rb)) = (program(a), program(b));
+    if (&va, &ra) == (&vb, &rb) {
+        format!("program: same (version {va}, revision {ra})")
+    } else {
+        format!(
+            "program: DIFFERENT (A: version {va}, revision {ra}; B: version {vb}, revision {rb})"
+        )
+    }
+}
+
 fn identical_message(a: &Message, b: &Message) -> bool {
     if a.log_time != b.log_time || a.publish_time != b.publish_time {
         return false;
@@ -261,7 +290,7 @@ fn show(v: &Value) -> String {
 
 /// Differences between two JSON values under `path`, within `tol` for numbers (`None`: exact).
 /// `count` counts every difference; at most a few per message are kept as text.
-fn json_diff(
+pub(crate) fn json_diff(
     path: &str,
     a: &Value,
     b: &Value,

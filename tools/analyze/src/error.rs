@@ -22,6 +22,8 @@ pub enum Error {
     Truncated { path: String, detail: String },
     #[error("{path}: {detail}")]
     Undecodable { path: String, detail: String },
+    #[error("catalogue {path}: {detail}")]
+    Catalogue { path: String, detail: String },
     #[error("{0}")]
     BadArgument(String),
 }

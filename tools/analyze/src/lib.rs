@@ -4,6 +4,7 @@
 //! failed, 2 bad input or a corrupt file.
 
 pub mod case_info;
+pub mod catalogue;
 pub mod cli;
 pub mod dam_break;
 pub mod diff;
@@ -12,6 +13,7 @@ mod fit;
 mod glob;
 pub mod info;
 pub mod log_reader;
+pub mod metric_diff;
 mod plots;
 mod reflection;
 pub mod report;
@@ -39,6 +41,39 @@ pub fn run(cli: cli::Cli) -> anyhow::Result<Outcome> {
             rtol,
             atol,
             topic,
-        } => diff::run(&a, &b, rtol, atol, topic.as_deref()),
+            metrics,
+            metric_tol,
+            json,
+        } => {
+            if metrics {
+                metric_diff::run(&a, &b, &metric_tol, json)
+            } else {
+                diff::run(&a, &b, rtol, atol, topic.as_deref())
+            }
+        }
+        cli::Command::Catalogue { dir, db } => catalogue::run(&dir, db.as_deref()),
+        cli::Command::Query {
+            dir,
+            clause,
+            db,
+            view,
+            columns,
+            json,
+            csv,
+        } => {
+            let format = match (json, csv) {
+                (true, _) => catalogue::OutputFormat::Json,
+                (_, true) => catalogue::OutputFormat::Csv,
+                _ => catalogue::OutputFormat::Table,
+            };
+            catalogue::query(
+                &dir,
+                db.as_deref(),
+                clause.as_deref(),
+                &view,
+                columns.as_deref(),
+                format,
+            )
+        }
     }
 }
