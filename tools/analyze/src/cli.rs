@@ -212,6 +212,82 @@ mod tests {
     }
 
     #[test]
+    fn catalogue_query_and_metric_diff_take_their_flags() {
+        match parse(&["catalogue", "runs", "--db", "c.sqlite"])
+            .unwrap()
+            .command
+        {
+            Command::Catalogue { dir, db } => {
+                assert_eq!(dir, PathBuf::from("runs"));
+                assert_eq!(db, Some(PathBuf::from("c.sqlite")));
+            }
+            c => panic!("parsed as {c:?}"),
+        }
+        match parse(&["query", "runs", "WHERE wavemaker_period > 1", "--csv"])
+            .unwrap()
+            .command
+        {
+            Command::Query {
+                clause,
+                view,
+                json,
+                csv,
+                columns,
+                ..
+            } => {
+                assert_eq!(clause.as_deref(), Some("WHERE wavemaker_period > 1"));
+                assert_eq!(view, "catalogue");
+                assert!(csv && !json && columns.is_none());
+            }
+            c => panic!("parsed as {c:?}"),
+        }
+        assert_eq!(
+            parse(&["query", "runs", "--json", "--csv"])
+                .unwrap_err()
+                .kind(),
+            ErrorKind::ArgumentConflict
+        );
+        match parse(&[
+            "diff",
+            "a.mcap",
+            "b.mcap",
+            "--metrics",
+            "--metric-tol",
+            "height=0.02",
+            "--metric-tol",
+            "decay = 1",
+            "--json",
+        ])
+        .unwrap()
+        .command
+        {
+            Command::Diff {
+                metrics,
+                metric_tol,
+                json,
+                ..
+            } => {
+                assert!(metrics && json);
+                assert_eq!(
+                    metric_tol,
+                    [("height".to_string(), 0.02), ("decay".to_string(), 1.0)]
+                );
+            }
+            c => panic!("parsed as {c:?}"),
+        }
+        for args in [
+            &["diff", "a", "b", "--json"][..],
+            &["diff", "a", "b", "--metric-tol", "height=1"][..],
+            &["diff", "a", "b", "--metrics", "--topic", "/flap"][..],
+            &["diff", "a", "b", "--metrics", "--metric-tol", "height"][..],
+            &["diff", "a", "b", "--metrics", "--metric-tol", "height=x"][..],
+        ] {
+            let e = parse(args).expect_err(&format!("{args:?} was accepted"));
+            assert!(e.use_stderr(), "{args:?}");
+        }
+    }
+
+    #[test]
     fn bad_windows_are_refused_as_invalid_values() {
         for w in [
             "3:1", "2:2", "-1:2", "a:2", "1:b", "5", "", "1:inf", "nan:2",

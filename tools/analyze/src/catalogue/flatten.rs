@@ -84,6 +84,6 @@ mod tests {
         );
         assert_eq!(get("output"), Some(Sql::Text("{}".into())));
         assert_eq!(get("name"), Some(Sql::Text("t".into())));
-        assert_eq!(f.len(), 8, "{f:?}");
+        assert_eq!(f.len(), 9, "{f:?}");
     }
 }
