@@ -269,15 +269,10 @@ fn catalogue_indexes_queries_and_follows_adds_changes_moves_and_deletes() {
     std::fs::remove_file(dir.join(".wavetank-catalogue.sqlite")).unwrap();
     let out = catalogue(&dir);
     assert!(out.contains("4 new"), "{out}");
-    let strip = |rows: Vec<Value>| -> Vec<Value> {
-        rows.into_iter()
-            .map(|mut r| {
-                r.as_object_mut().unwrap().remove("id");
-                r
-            })
-            .collect()
-    };
-    assert_eq!(strip(query(&dir, "ORDER BY path", &[])), strip(present));
+    assert_eq!(
+        strip_ids(query(&dir, "ORDER BY path", &[])),
+        strip_ids(present)
+    );
 
     // The catalogue is a cache of our own: another SQLite file is refused, not overwritten.
     let other = dir.join("other.sqlite");
@@ -300,7 +295,7 @@ fn catalogue_indexes_queries_and_follows_adds_changes_moves_and_deletes() {
 }
 
 #[test]
-fn query_refuses_what_is_not_a_read_only_clause() {
+fn query_indexes_first_refuses_what_is_not_a_read_only_clause_and_rebuilds_old_schemas() {
     if logs().is_none() {
         return;
     }
@@ -334,6 +329,39 @@ fn query_refuses_what_is_not_a_read_only_clause() {
     assert_eq!(stdout(&o), "path,wavemaker_period\nA.mcap,0.8\n");
     let o = analyze(&["query", s(&dir), "--columns", "path,status"]);
     assert_eq!(stdout(&o), "path    status\nA.mcap  finished\n(1 rows)\n");
+
+    // A log added since: the query indexes it first.
+    copy(&log("period"), &dir.join("B.mcap"));
+    let rows = query(&dir, "ORDER BY path", &[]);
+    assert_eq!(paths(&rows), ["A.mcap", "B.mcap"]);
+
+    // A catalogue of another schema version is rebuilt from the logs, not read.
+    let db = dir.join(".wavetank-catalogue.sqlite");
+    let c = rusqlite::Connection::open(&db).unwrap();
+    c.pragma_update(None, "user_version", 99).unwrap();
+    c.execute("DELETE FROM case_values", []).unwrap();
+    drop(c);
+    let out = catalogue(&dir);
+    assert!(out.contains("2 new"), "{out}");
+    assert_eq!(
+        strip_ids(query(&dir, "ORDER BY path", &[])),
+        strip_ids(rows)
+    );
+    let c = rusqlite::Connection::open(&db).unwrap();
+    let v: i64 = c
+        .pragma_query_value(None, "user_version", |r| r.get(0))
+        .unwrap();
+    assert_eq!(v, 1);
+}
+
+/// Rows without their `id` (a rebuilt catalogue may number them differently).
+fn strip_ids(rows: Vec<Value>) -> Vec<Value> {
+    rows.into_iter()
+        .map(|mut r| {
+            r.as_object_mut().unwrap().remove("id");
+            r
+        })
+        .collect()
 }
 
 /// `src` rewritten record by record with the mcap crate (schemas, channels, messages and
