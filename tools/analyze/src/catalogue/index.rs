@@ -48,6 +48,8 @@ pub struct IndexSummary {
     pub removed: usize,
     /// Files (relative path, reason) newly indexed as unreadable.
     pub unreadable: Vec<(String, String)>,
+    /// Sub-directories (path, reason) that could not be listed, and so were not searched.
+    pub unlisted_dirs: Vec<(String, String)>,
 }
 
 impl IndexSummary {
@@ -91,12 +93,15 @@ pub fn index_dir(dir: &Path, db: &Path) -> Result<IndexSummary, Error> {
             dir.display()
         )));
     }
-    let files = find_logs(dir)?;
+    let (files, unlisted_dirs) = find_logs(dir)?;
     let mut conn = open_for_writing(db)?;
     let sql = |e: rusqlite::Error| sqlite_error(db, e);
     let on_disk: HashSet<&str> = files.iter().map(|f| f.rel.as_str()).collect();
     let known = known_rows(&conn).map_err(sql)?;
-    let mut s = IndexSummary::default();
+    let mut s = IndexSummary {
+        unlisted_dirs,
+        ..Default::default()
+    };
 
     for f in &files {
         let tx = conn.transaction().map_err(sql)?;
@@ -170,17 +175,30 @@ fn note_unreadable(s: &mut IndexSummary, f: &Found, e: &Entry) {
     }
 }
 
+/// The logs found, and the sub-directories (path, reason) that could not be listed.
+type Listing = (Vec<Found>, Vec<(String, String)>);
+
 /// Every `*.mcap` file under `dir`, hidden entries and symbolic links to directories skipped,
-/// sorted by relative path.
-fn find_logs(dir: &Path) -> Result<Vec<Found>, Error> {
+/// sorted by relative path. A sub-directory that cannot be listed is reported, not fatal;
+/// `dir` itself must be listable.
+fn find_logs(dir: &Path) -> Result<Listing, Error> {
     let io = |p: &Path| {
         let path = p.display().to_string();
         move |source| Error::Io { path, source }
     };
     let mut out = Vec::new();
+    let mut unlisted = Vec::new();
     let mut stack = vec![dir.to_path_buf()];
     while let Some(d) = stack.pop() {
-        for entry in std::fs::read_dir(&d).map_err(io(&d))? {
+        let entries = match std::fs::read_dir(&d) {
+            Ok(e) => e,
+            Err(e) if d != dir => {
+                unlisted.push((d.display().to_string(), e.to_string()));
+                continue;
+            }
+            Err(e) => return Err(io(&d)(e)),
+        };
+        for entry in entries {
             let entry = entry.map_err(io(&d))?;
             let p = entry.path();
             if entry.file_name().to_string_lossy().starts_with('.') {
@@ -222,7 +240,7 @@ fn find_logs(dir: &Path) -> Result<Vec<Found>, Error> {
         }
     }
     out.sort_by(|a, b| a.rel.cmp(&b.rel));
-    Ok(out)
+    Ok((out, unlisted))
 }
 
 fn known_rows(conn: &Connection) -> rusqlite::Result<HashMap<String, Known>> {

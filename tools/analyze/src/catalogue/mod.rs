@@ -45,5 +45,8 @@ pub fn run(dir: &Path, db: Option<&Path>) -> anyhow::Result<Outcome> {
     for (path, reason) in &s.unreadable {
         println!("  {path}: {reason}");
     }
+    for (path, reason) in &s.unlisted_dirs {
+        eprintln!("warning: {path} not searched: {reason}");
+    }
     Ok(Outcome::Ok)
 }
