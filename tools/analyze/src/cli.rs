@@ -41,10 +41,20 @@ pub enum Command {
         a: PathBuf,
         b: PathBuf,
         /// Relative tolerance: |a − b| ≤ atol + rtol · max(|a|, |b|).
-        #[arg(long, default_value_t = 1e-9, value_name = "R")]
+        #[arg(
+            long,
+            default_value_t = 1e-9,
+            value_name = "R",
+            conflicts_with = "metrics"
+        )]
         rtol: f64,
         /// Absolute tolerance.
-        #[arg(long, default_value_t = 1e-12, value_name = "A")]
+        #[arg(
+            long,
+            default_value_t = 1e-12,
+            value_name = "A",
+            conflicts_with = "metrics"
+        )]
         atol: f64,
         /// Compare only topics matching this glob (`*` any run of characters, `?` one).
         #[arg(long, value_name = "GLOB", conflicts_with = "metrics")]
@@ -279,6 +289,7 @@ mod tests {
             &["diff", "a", "b", "--json"][..],
             &["diff", "a", "b", "--metric-tol", "height=1"][..],
             &["diff", "a", "b", "--metrics", "--topic", "/flap"][..],
+            &["diff", "a", "b", "--metrics", "--rtol", "0.1"][..],
             &["diff", "a", "b", "--metrics", "--metric-tol", "height"][..],
             &["diff", "a", "b", "--metrics", "--metric-tol", "height=x"][..],
         ] {

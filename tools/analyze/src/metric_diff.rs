@@ -384,6 +384,25 @@ mod tests {
     }
 
     #[test]
+    fn the_documented_defaults() {
+        // `--metric-tol`'s help (src/cli.rs) and docs/archive.md state these numbers.
+        let d: Vec<_> = METRIC_TOLERANCES
+            .iter()
+            .map(|m| (m.name, m.kind, m.default))
+            .collect();
+        assert_eq!(
+            d,
+            [
+                ("height", TolKind::Relative, 0.01),
+                ("period", TolKind::Relative, 0.002),
+                ("wavelength", TolKind::Relative, 0.004),
+                ("decay", TolKind::Absolute, 0.5),
+                ("reflection", TolKind::Absolute, 0.01),
+            ]
+        );
+    }
+
+    #[test]
     fn overrides_replace_defaults_and_unknown_names_are_refused() {
         let t = tolerances(&[("height".into(), 0.05)]).unwrap();
         assert_eq!(t[0], ("height", TolKind::Relative, 0.05));
