@@ -72,6 +72,14 @@ pub enum Command {
         #[arg(long, requires = "metrics")]
         json: bool,
     },
+    /// Write a log's channels as files for other tools: `vtk` (the /particles snapshots as a
+    /// ParaView .pvd series of .vtp files) or `csv` (gauges, flap, energy, solver tables).
+    Export {
+        format: crate::export::Format,
+        log: PathBuf,
+        /// Output directory (created if missing); files are named after the log.
+        dir: PathBuf,
+    },
     /// Index every log under DIR into an SQLite catalogue (incremental; the database is a cache).
     Catalogue {
         dir: PathBuf,
@@ -219,6 +227,36 @@ mod tests {
             parse(&["info", "run.mcap"]).unwrap().command,
             Command::Info { .. }
         ));
+    }
+
+    #[test]
+    fn export_takes_a_format_a_log_and_a_directory() {
+        match parse(&["export", "vtk", "run.mcap", "out"])
+            .unwrap()
+            .command
+        {
+            Command::Export { format, log, dir } => {
+                assert_eq!(format, crate::export::Format::Vtk);
+                assert_eq!(
+                    (log, dir),
+                    (PathBuf::from("run.mcap"), PathBuf::from("out"))
+                );
+            }
+            c => panic!("parsed as {c:?}"),
+        }
+        assert!(matches!(
+            parse(&["export", "csv", "run.mcap", "out"])
+                .unwrap()
+                .command,
+            Command::Export {
+                format: crate::export::Format::Csv,
+                ..
+            }
+        ));
+        let e = parse(&["export", "hdf5", "run.mcap", "out"]).unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::InvalidValue);
+        let e = parse(&["export", "csv", "run.mcap"]).unwrap_err();
+        assert_eq!(e.kind(), ErrorKind::MissingRequiredArgument);
     }
 
     #[test]

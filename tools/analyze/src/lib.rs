@@ -9,6 +9,7 @@ pub mod cli;
 pub mod dam_break;
 pub mod diff;
 pub mod error;
+pub mod export;
 mod fit;
 mod glob;
 pub mod info;
@@ -75,5 +76,6 @@ pub fn run(cli: cli::Cli) -> anyhow::Result<Outcome> {
                 format,
             )
         }
+        cli::Command::Export { format, log, dir } => export::run(format, &log, &dir),
     }
 }
