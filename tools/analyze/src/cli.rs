@@ -41,14 +41,36 @@ pub enum Command {
         a: PathBuf,
         b: PathBuf,
         /// Relative tolerance: |a − b| ≤ atol + rtol · max(|a|, |b|).
-        #[arg(long, default_value_t = 1e-9, value_name = "R")]
+        #[arg(
+            long,
+            default_value_t = 1e-9,
+            value_name = "R",
+            conflicts_with = "metrics"
+        )]
         rtol: f64,
         /// Absolute tolerance.
-        #[arg(long, default_value_t = 1e-12, value_name = "A")]
+        #[arg(
+            long,
+            default_value_t = 1e-12,
+            value_name = "A",
+            conflicts_with = "metrics"
+        )]
         atol: f64,
         /// Compare only topics matching this glob (`*` any run of characters, `?` one).
-        #[arg(long, value_name = "GLOB")]
+        #[arg(long, value_name = "GLOB", conflicts_with = "metrics")]
         topic: Option<String>,
+        /// Compare the report's metrics (gauge heights and periods, wavelength, decay,
+        /// reflection) instead of the channels; exit 1 when one moved beyond its tolerance.
+        #[arg(long)]
+        metrics: bool,
+        /// Override a metric's tolerance (with --metrics): height=0.01, period=0.002,
+        /// wavelength=0.004 (relative), decay=0.5 (%/λ), reflection=0.01 (absolute).
+        #[arg(long, value_name = "NAME=VALUE", value_parser = parse_metric_tol, requires = "metrics")]
+        metric_tol: Vec<(String, f64)>,
+        /// Print one JSON object (with --metrics): each metric with both values, the
+        /// difference and the tolerance.
+        #[arg(long, requires = "metrics")]
+        json: bool,
     },
     /// Write a log's channels as files for other tools: `vtk` (the /particles snapshots as a
     /// ParaView .pvd series of .vtp files) or `csv` (gauges, flap, energy, solver tables).
@@ -58,6 +80,47 @@ pub enum Command {
         /// Output directory (created if missing); files are named after the log.
         dir: PathBuf,
     },
+    /// Index every log under DIR into an SQLite catalogue (incremental; the database is a cache).
+    Catalogue {
+        dir: PathBuf,
+        /// The database (default DIR/.wavetank-catalogue.sqlite).
+        #[arg(long, value_name = "FILE")]
+        db: Option<PathBuf>,
+    },
+    /// Find runs by parameter or result: index DIR, then select from a view of the catalogue.
+    Query {
+        dir: PathBuf,
+        /// A WHERE, ORDER BY or LIMIT clause, e.g. "WHERE wavemaker_period > 1.0 ORDER BY path".
+        clause: Option<String>,
+        /// The database (default DIR/.wavetank-catalogue.sqlite).
+        #[arg(long, value_name = "FILE")]
+        db: Option<PathBuf>,
+        /// The view: catalogue (every run present), latest (per case), validation, gauge_rows,
+        /// runs (the table, removed rows and JSON texts included).
+        #[arg(long, default_value = "catalogue", value_name = "NAME")]
+        view: String,
+        /// Only these columns, comma separated.
+        #[arg(long, value_name = "A,B,…")]
+        columns: Option<String>,
+        /// Print a JSON array of objects.
+        #[arg(long, conflicts_with = "csv")]
+        json: bool,
+        /// Print CSV.
+        #[arg(long)]
+        csv: bool,
+    },
+}
+
+/// `NAME=VALUE` with VALUE a number (the name is checked against the metrics later).
+pub fn parse_metric_tol(s: &str) -> Result<(String, f64), String> {
+    let (k, v) = s
+        .split_once('=')
+        .ok_or_else(|| format!("expected NAME=VALUE, got `{s}`"))?;
+    let x: f64 = v
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{v}` is not a number"))?;
+    Ok((k.trim().to_string(), x))
 }
 
 /// `T0:T1` with T0 < T1, both finite.
@@ -152,6 +215,7 @@ mod tests {
                 rtol,
                 atol,
                 topic,
+                ..
             } => {
                 assert_eq!((a, b), (PathBuf::from("a.mcap"), PathBuf::from("b.mcap")));
                 assert_eq!((rtol, atol), (1e-6, 0.0));
@@ -193,6 +257,83 @@ mod tests {
         assert_eq!(e.kind(), ErrorKind::InvalidValue);
         let e = parse(&["export", "csv", "run.mcap"]).unwrap_err();
         assert_eq!(e.kind(), ErrorKind::MissingRequiredArgument);
+    }
+
+    #[test]
+    fn catalogue_query_and_metric_diff_take_their_flags() {
+        match parse(&["catalogue", "runs", "--db", "c.sqlite"])
+            .unwrap()
+            .command
+        {
+            Command::Catalogue { dir, db } => {
+                assert_eq!(dir, PathBuf::from("runs"));
+                assert_eq!(db, Some(PathBuf::from("c.sqlite")));
+            }
+            c => panic!("parsed as {c:?}"),
+        }
+        match parse(&["query", "runs", "WHERE wavemaker_period > 1", "--csv"])
+            .unwrap()
+            .command
+        {
+            Command::Query {
+                clause,
+                view,
+                json,
+                csv,
+                columns,
+                ..
+            } => {
+                assert_eq!(clause.as_deref(), Some("WHERE wavemaker_period > 1"));
+                assert_eq!(view, "catalogue");
+                assert!(csv && !json && columns.is_none());
+            }
+            c => panic!("parsed as {c:?}"),
+        }
+        assert_eq!(
+            parse(&["query", "runs", "--json", "--csv"])
+                .unwrap_err()
+                .kind(),
+            ErrorKind::ArgumentConflict
+        );
+        match parse(&[
+            "diff",
+            "a.mcap",
+            "b.mcap",
+            "--metrics",
+            "--metric-tol",
+            "height=0.02",
+            "--metric-tol",
+            "decay = 1",
+            "--json",
+        ])
+        .unwrap()
+        .command
+        {
+            Command::Diff {
+                metrics,
+                metric_tol,
+                json,
+                ..
+            } => {
+                assert!(metrics && json);
+                assert_eq!(
+                    metric_tol,
+                    [("height".to_string(), 0.02), ("decay".to_string(), 1.0)]
+                );
+            }
+            c => panic!("parsed as {c:?}"),
+        }
+        for args in [
+            &["diff", "a", "b", "--json"][..],
+            &["diff", "a", "b", "--metric-tol", "height=1"][..],
+            &["diff", "a", "b", "--metrics", "--topic", "/flap"][..],
+            &["diff", "a", "b", "--metrics", "--rtol", "0.1"][..],
+            &["diff", "a", "b", "--metrics", "--metric-tol", "height"][..],
+            &["diff", "a", "b", "--metrics", "--metric-tol", "height=x"][..],
+        ] {
+            let e = parse(args).expect_err(&format!("{args:?} was accepted"));
+            assert!(e.use_stderr(), "{args:?}");
+        }
     }
 
     #[test]
