@@ -32,6 +32,9 @@ pub enum Command {
         /// Write SVG figures into this directory (created if missing).
         #[arg(long, value_name = "DIR")]
         plots: Option<PathBuf>,
+        /// Write one self-contained HTML page (figures, tables, case, provenance) to FILE.
+        #[arg(long, value_name = "FILE")]
+        html: Option<PathBuf>,
         /// Analysis window T0:T1 in seconds, replacing the one worked out from the case.
         #[arg(long, value_name = "T0:T1", value_parser = parse_window)]
         window: Option<(f64, f64)>,
@@ -85,7 +88,8 @@ mod tests {
     #[test]
     fn report_takes_its_flags_and_a_window() {
         let cli = parse(&[
-            "report", "run.mcap", "--json", "--plots", "figs", "--window", "1.5:3",
+            "report", "run.mcap", "--json", "--plots", "figs", "--window", "1.5:3", "--html",
+            "r.html",
         ])
         .unwrap();
         match cli.command {
@@ -93,11 +97,13 @@ mod tests {
                 log,
                 json,
                 plots,
+                html,
                 window,
             } => {
                 assert_eq!(log, PathBuf::from("run.mcap"));
                 assert!(json);
                 assert_eq!(plots, Some(PathBuf::from("figs")));
+                assert_eq!(html, Some(PathBuf::from("r.html")));
                 assert_eq!(window, Some((1.5, 3.0)));
             }
             c => panic!("parsed as {c:?}"),
@@ -106,9 +112,10 @@ mod tests {
             Command::Report {
                 json,
                 plots,
+                html,
                 window,
                 ..
-            } => assert!(!json && plots.is_none() && window.is_none()),
+            } => assert!(!json && plots.is_none() && html.is_none() && window.is_none()),
             c => panic!("parsed as {c:?}"),
         }
     }

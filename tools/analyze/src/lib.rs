@@ -10,6 +10,7 @@ pub mod diff;
 pub mod error;
 mod fit;
 mod glob;
+pub mod html;
 pub mod info;
 pub mod log_reader;
 mod plots;
@@ -31,8 +32,9 @@ pub fn run(cli: cli::Cli) -> anyhow::Result<Outcome> {
             log,
             json,
             plots,
+            html,
             window,
-        } => report::run(&log, json, plots.as_deref(), window),
+        } => report::run(&log, json, plots.as_deref(), window, html.as_deref()),
         cli::Command::Diff {
             a,
             b,

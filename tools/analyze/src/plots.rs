@@ -5,7 +5,8 @@
 //! Figures: each gauge's time series with the fitted first and second harmonics and the
 //! analysis window shaded; the surface profile against the Eq. (17) fit (the paper's Fig. 5b);
 //! H/S against kh on the Eq. (15) curve (Fig. 5a); the energy terms against time; a dam
-//! break's surge front Z against T with Martin & Moyce's points and Ritter's line.
+//! break's surge front Z against T with Martin & Moyce's points and Ritter's line. The same
+//! figures go inline into `report --html` (`render_all` gives them as text).
 
 use std::error::Error as StdError;
 use std::path::{Path, PathBuf};
@@ -21,24 +22,41 @@ type DrawResult = Result<(), Box<dyn StdError>>;
 const SIZE: (u32, u32) = (960, 540);
 const FONT: &str = "sans-serif";
 
+/// One figure: the file name `--plots` gives it and its SVG document.
+pub struct Figure {
+    pub name: String,
+    pub svg: String,
+}
+
 /// Write every figure the analysis can support; returns the files written.
 pub fn write_all(dir: &Path, a: &Analysis) -> anyhow::Result<Vec<PathBuf>> {
     std::fs::create_dir_all(dir)
         .map_err(|e| anyhow::anyhow!("cannot create the plot directory {}: {e}", dir.display()))?;
     let mut written = Vec::new();
+    for f in render_all(a)? {
+        let path = dir.join(&f.name);
+        std::fs::write(&path, f.svg)
+            .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", path.display()))?;
+        written.push(path);
+    }
+    Ok(written)
+}
+
+/// Every figure the analysis can support, as SVG text (for `--plots` and the HTML page).
+pub fn render_all(a: &Analysis) -> anyhow::Result<Vec<Figure>> {
+    let mut figures = Vec::new();
     let mut draw = |name: String,
                     f: &dyn Fn(&DrawingArea<SVGBackend, Shift>) -> DrawResult|
      -> anyhow::Result<()> {
-        let path = dir.join(name);
+        let mut svg = String::new();
         {
-            let root = SVGBackend::new(&path, SIZE).into_drawing_area();
+            let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
             root.fill(&WHITE)
-                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-            f(&root).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-            root.present()
-                .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+                .map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
+            f(&root).map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
+            root.present().map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
         }
-        written.push(path);
+        figures.push(Figure { name, svg });
         Ok(())
     };
     for g in &a.gauges {
@@ -61,7 +79,7 @@ pub fn write_all(dir: &Path, a: &Analysis) -> anyhow::Result<Vec<PathBuf>> {
     if let Some(d) = a.report.dam_break.as_ref().filter(|d| !d.front.is_empty()) {
         draw("dam_break.svg".into(), &|root| dam_break_plot(root, d))?;
     }
-    Ok(written)
+    Ok(figures)
 }
 
 fn sanitize(s: &str) -> String {

@@ -1,4 +1,5 @@
-//! The `report` command: analyse one log, print the JSON or the table, write the figures, and
+//! The `report` command: analyse one log, print the JSON or the table, write the figures and
+//! the HTML page, and
 //! decide the outcome (exit 1 when nothing could be measured, 2 when bad input is the reason).
 
 use std::path::Path;
@@ -7,13 +8,14 @@ use crate::dam_break::DamBreakOut;
 use crate::log_reader;
 use crate::{plots, Outcome};
 
-use super::{analyse, table};
+use super::{analyse, html, table};
 
 pub fn run(
     path: &Path,
     json: bool,
     plots_dir: Option<&Path>,
     window: Option<(f64, f64)>,
+    html_file: Option<&Path>,
 ) -> anyhow::Result<Outcome> {
     let log = log_reader::read(path)?;
     let a = analyse(&log, window);
@@ -31,6 +33,12 @@ pub fn run(
             for f in written {
                 println!("wrote {}", f.display());
             }
+        }
+    }
+    if let Some(file) = html_file {
+        html::page(&log, &a)?.write(file)?;
+        if !json {
+            println!("wrote {}", file.display());
         }
     }
     let r = &a.report;

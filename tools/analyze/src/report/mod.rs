@@ -1,15 +1,16 @@
-//! `report RUN.mcap [--json] [--plots DIR] [--window T0:T1]`: the waves measured against linear
+//! `report RUN.mcap [--json] [--plots DIR] [--html FILE] [--window T0:T1]`: the waves measured against linear
 //! theory (DESIGN.md §4, §5). Every key of the JSON output is documented in README.md; where a
 //! value cannot be measured it is `null` and a `reason` string beside it says why.
 //!
 //! One module per analysis (gauges, wavelength, surface, decay, energy; the reflection analysis
 //! lives with the wave separation in `crate::reflection`), the output types in `output`, the
-//! text table in `table`, and the command itself in `command`. This file runs them in order.
+//! text table in `table`, the HTML page in `html`, and the command itself in `command`. This file runs them in order.
 
 mod command;
 mod decay;
 mod energy;
 pub(crate) mod gauges;
+mod html;
 mod output;
 mod surface;
 mod table;

@@ -493,3 +493,12 @@ pub fn run_solver(args: &[&str]) -> Option<()> {
     );
     Some(())
 }
+
+/// A part of a test cannot run here (an outside program is missing): say so, or fail when
+/// `WAVETANK_REQUIRE_ALL=1`, which CI sets so that it can never pass by skipping.
+pub fn skip(what: &str) {
+    if std::env::var("WAVETANK_REQUIRE_ALL").is_ok_and(|v| v == "1") {
+        panic!("{what}, and WAVETANK_REQUIRE_ALL=1 forbids skipping it");
+    }
+    eprintln!("SKIPPED: {what}");
+}
