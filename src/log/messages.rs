@@ -2,7 +2,13 @@
 //! structs that both the solver's writer and `wavetank-analyze` use, so that a schema, the
 //! writer and the reader cannot drift apart. Every struct has its JSON Schema in `schemas/`,
 //! embedded here with `include_str!`; a test validates every emitted message against it.
+//! The `wavetank.*` schemas are generated from these structs (schemars: the doc comments, with
+//! their units, become the descriptions) by `tests/schemas.rs`, which fails when a struct and
+//! its file differ (`WAVETANK_BLESS=1 cargo test --test schemas` rewrites them); the
+//! `foxglove.*` schemas are Foxglove's official copies, which that test checks the structs
+//! against field by field.
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// Value of the `format_version` key of the `run` metadata record.
@@ -30,6 +36,8 @@ pub fn gauge_topic(name: &str) -> String {
 /// A message type of the log: its schema name and JSON Schema text.
 pub trait Schema {
     const NAME: &'static str;
+    /// The schema's file in `schemas/`.
+    const FILE: &'static str;
     const JSON_SCHEMA: &'static str;
 }
 
@@ -37,37 +45,58 @@ macro_rules! schema {
     ($ty:ty, $name:literal, $file:literal) => {
         impl Schema for $ty {
             const NAME: &'static str = $name;
+            const FILE: &'static str = $file;
             const JSON_SCHEMA: &'static str = include_str!(concat!("../../schemas/", $file));
         }
     };
 }
 
-/// Free-surface elevation at one wave gauge (`/gauges/<name>`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// The message schemas' rule: every field is required and no other is allowed. schemars leaves
+/// `Option` fields out of `required` (serde would take them missing), but the writer always
+/// writes every field, `null` where a value cannot be measured, so a missing one is an error.
+fn strict(schema: &mut schemars::Schema) {
+    let names: Vec<serde_json::Value> = schema
+        .get("properties")
+        .and_then(serde_json::Value::as_object)
+        .map(|p| p.keys().map(|k| k.as_str().into()).collect())
+        .unwrap_or_default();
+    schema.insert("required".into(), names.into());
+    schema.insert("additionalProperties".into(), false.into());
+}
+
+/// Free-surface elevation at one wave gauge (`/gauges/<name>`; the channel metadata `x` is the
+/// gauge position).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[schemars(title = "wavetank.Gauge", transform = strict)]
 pub struct Gauge {
     /// Simulation time, s.
     pub t: f64,
-    /// Elevation above still water, m; `None` where the gauge is dry.
+    /// Elevation of the free surface above still water, m; null where the gauge is dry.
     pub eta: Option<f64>,
 }
 schema!(Gauge, "wavetank.Gauge", "gauge.schema.json");
 
 /// Free-surface profile on a uniform x grid (`/surface`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[schemars(title = "wavetank.Surface", transform = strict)]
 pub struct Surface {
+    /// Simulation time, s.
     pub t: f64,
     /// x of the first grid point, m.
     pub x0: f64,
-    /// Grid spacing, m.
+    /// Grid spacing, m (positive).
+    #[schemars(extend("exclusiveMinimum" = 0))]
     pub dx: f64,
-    /// Elevation above still water at x0 + i·dx, m; `None` where dry.
+    /// Elevation above still water at x0 + i·dx, m; null where dry or under the flap.
     pub eta: Vec<Option<f64>>,
 }
 schema!(Surface, "wavetank.Surface", "surface.schema.json");
 
-/// Flap wavemaker state and the load the water puts on it (`/flap`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// Flap wavemaker state (Eq. 7) and the load the water puts on it (`/flap`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[schemars(title = "wavetank.Flap", transform = strict)]
 pub struct Flap {
+    /// Simulation time, s.
     pub t: f64,
     /// Rotation about the hinge, rad, positive when the top leans toward +x.
     pub angle: f64,
@@ -82,34 +111,46 @@ pub struct Flap {
 }
 schema!(Flap, "wavetank.Flap", "flap.schema.json");
 
-/// Energy budget per m width (`/energy`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// Energy budget per m width (`/energy`); `flap_work − (total − total(0))` is the energy
+/// dissipated.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[schemars(title = "wavetank.Energy", transform = strict)]
 pub struct Energy {
+    /// Simulation time, s.
     pub t: f64,
+    /// Kinetic energy of the fluid, J per m width.
     pub kinetic: f64,
-    /// Gravitational potential energy relative to t = 0.
+    /// Gravitational potential energy relative to t = 0, J per m width.
     pub potential: f64,
-    /// Elastic energy stored by the equation of state.
+    /// Elastic energy stored by the equation of state, J per m width.
     pub internal: f64,
-    /// Energy stored in the boundary (penalty springs); 0 if the boundary stores none.
+    /// Energy stored in the boundary (penalty springs), J per m width; 0 if the boundary
+    /// stores none.
     pub wall: f64,
-    /// ∫ power dt since t = 0.
+    /// ∫ power dt since t = 0: work the flap has done on the water, J per m width.
     pub flap_work: f64,
-    /// kinetic + potential + internal + wall.
+    /// kinetic + potential + internal + wall, J per m width.
     pub total: f64,
     /// Fluid mass, kg per m width.
     pub mass: f64,
 }
 schema!(Energy, "wavetank.Energy", "energy.schema.json");
 
-/// Solver state (`/solver`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// Time-step and stability state of the SPH solver (`/solver`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[schemars(title = "wavetank.Solver", transform = strict)]
 pub struct Solver {
+    /// Simulation time, s.
     pub t: f64,
+    /// Number of time steps taken so far.
     pub step: u64,
+    /// The current time step, s.
     pub dt: f64,
+    /// Largest fluid particle speed, m/s.
     pub max_speed: f64,
+    /// Largest density over the reference density ρ0 (dimensionless).
     pub max_density_ratio: f64,
+    /// Number of fluid particles.
     pub particles: u64,
 }
 schema!(Solver, "wavetank.Solver", "solver.schema.json");
