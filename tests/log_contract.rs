@@ -177,9 +177,12 @@ fn log_has_every_channel_schema_encoding_and_metadata() {
         "command",
         "status",
         "end_t",
+        "wall_seconds",
     ] {
         assert!(keys.contains(&k), "run metadata lacks {k}: {keys:?}");
     }
+    let wall: f64 = run["wall_seconds"].parse().unwrap();
+    assert!(wall > 0.0, "wall_seconds at the stop: {wall}");
     assert_eq!(run["format_version"], "1");
     assert_eq!(run["version"], env!("CARGO_PKG_VERSION"));
     assert_eq!(run["status"], "finished");

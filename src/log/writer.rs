@@ -83,6 +83,8 @@ pub struct LogWriter<W: Write + Seek = BufWriter<File>> {
     channels: HashMap<String, u16>,
     sequence: u32,
     info: RunInfo,
+    /// When the log was opened: `wall_seconds` in the `run` record counts from here.
+    opened: Instant,
     last_flush: Instant,
     flush_interval: Duration,
     /// Simulation time of the last message written, s.
@@ -135,6 +137,7 @@ impl<W: Write + Seek> LogWriter<W> {
             channels: HashMap::new(),
             sequence: 0,
             info,
+            opened: Instant::now(),
             last_flush: Instant::now(),
             flush_interval: Duration::from_secs_f64(case.output.flush_interval),
             last_t: None,
@@ -201,6 +204,10 @@ impl<W: Write + Seek> LogWriter<W> {
         m.insert("command".into(), self.info.command.clone());
         m.insert("status".into(), status.as_str().into());
         m.insert("end_t".into(), format!("{end_t}"));
+        m.insert(
+            "wall_seconds".into(),
+            format!("{:.3}", self.opened.elapsed().as_secs_f64()),
+        );
         self.metadata(messages::METADATA_RUN, m)
     }
 
