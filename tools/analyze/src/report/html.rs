@@ -239,7 +239,8 @@ mod tests {
         assert_eq!(num(0.022512345), "0.0225123");
         assert_eq!(num(1.5), "1.5");
         assert_eq!(num(-0.4), "-0.4");
-        assert_eq!(num(123456.0), "1.23456e5");
+        assert_eq!(num(123456.0), "123456");
+        assert_eq!(num(1234567.0), "1.23457e6");
         assert_eq!(num(2.0e-6), "2.00000e-6");
         assert_eq!(num(0.0), "0");
         assert_eq!(cell(&serde_json::json!([1.25, 3.5])), "1.25 to 3.5");
