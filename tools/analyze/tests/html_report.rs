@@ -180,6 +180,7 @@ fn cut_short_log_gives_a_page_that_says_so() {
     );
     assert!(html.contains("data reaches t ="));
     assert!(html.contains("up to the last complete chunk only"));
+    assert!(html.contains("<b class=\"bad\">running when the file was cut"));
     assert!(html.contains("<figure id=\"fig-1\">"));
     let full = report_html(&good, &dir.join("good.html"));
     assert!(!full.contains("Incomplete log"));

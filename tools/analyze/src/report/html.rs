@@ -129,7 +129,13 @@ pub fn page(log: &Log, a: &Analysis) -> anyhow::Result<Page> {
             "wavetank report: {}",
             r.case.as_deref().unwrap_or("(no case name)")
         ),
-        status: Some(r.status.clone().unwrap_or_else(|| "unknown".into())),
+        status: Some(match (r.status.as_deref(), &log.truncated) {
+            // The last `run` record of a cut file is the one written at the start.
+            (Some("running"), Some(_)) => {
+                "running when the file was cut (killed, or still being written)".into()
+            }
+            (s, _) => s.unwrap_or("unknown").into(),
+        }),
         provenance,
         notices,
         tables,
