@@ -15,7 +15,7 @@ use std::path::PathBuf;
 use schemars::JsonSchema;
 use serde_json::Value;
 use wavetank::log::point_cloud::{Packer, KIND_FLUID};
-use wavetank::messages::{self, Energy, Flap, Gauge, Schema, Solver, Surface};
+use wavetank::messages::{self, Checkpoint, Energy, Flap, Gauge, Schema, Solver, Surface};
 
 fn schema_path(file: &str) -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
@@ -58,6 +58,7 @@ fn wavetank_schemas_are_generated_from_the_message_structs() {
         check::<Flap>(),
         check::<Energy>(),
         check::<Solver>(),
+        check::<Checkpoint>(),
     ]
     .into_iter()
     .flatten()
@@ -101,6 +102,7 @@ fn generated_schemas_are_strict_and_describe_every_field() {
     strict::<Flap>();
     strict::<Energy>();
     strict::<Solver>();
+    strict::<Checkpoint>();
     // The units in the descriptions.
     let flap: Value = serde_json::from_str(Flap::JSON_SCHEMA).unwrap();
     assert!(flap["properties"]["moment"]["description"]

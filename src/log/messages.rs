@@ -20,6 +20,7 @@ pub const TOPIC_ENERGY: &str = "/energy";
 pub const TOPIC_SOLVER: &str = "/solver";
 pub const TOPIC_PARTICLES: &str = "/particles";
 pub const TOPIC_EVENTS: &str = "/events";
+pub const TOPIC_CHECKPOINT: &str = "/checkpoint";
 /// Prefix of the per-gauge topics `/gauges/<name>`.
 pub const TOPIC_GAUGE_PREFIX: &str = "/gauges/";
 
@@ -264,6 +265,96 @@ pub struct Log {
     pub line: u32,
 }
 schema!(Log, "foxglove.Log", "log.schema.json");
+
+/// The sampling clocks at a checkpoint: the index k of the next sample each one takes (due at
+/// k / rate; the checkpoint clock's rate is 1 / `output.checkpoint_interval`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[schemars(inline, transform = strict)]
+pub struct CheckpointClocks {
+    pub gauges: u64,
+    pub surface: u64,
+    pub energy: u64,
+    pub snapshot: u64,
+    pub checkpoint: u64,
+}
+
+/// The simulation time, s, each sampled group was last written at (null: not yet), so the
+/// samples a stop writes are not written twice.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[schemars(inline, transform = strict)]
+pub struct CheckpointLastSampled {
+    pub gauges: Option<f64>,
+    pub surface: Option<f64>,
+    pub energy: Option<f64>,
+    pub snapshot: Option<f64>,
+}
+
+/// The full solver state at a simulated time (`/checkpoint`), from which `wavetank resume`
+/// continues exactly. Numbers are JSON numbers written in their shortest exact form (they read
+/// back to the same bits); the per-particle arrays are base64 of little-endian arrays in the
+/// particles' current memory order (`id` maps it to the ids of `/particles`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[schemars(title = "wavetank.Checkpoint", transform = strict)]
+pub struct Checkpoint {
+    /// Simulation time, s.
+    pub t: f64,
+    /// Steps taken.
+    pub step: u64,
+    /// The last time step taken, s.
+    pub dt: f64,
+    /// Rate evaluations so far.
+    pub evaluations: u64,
+    /// ∫ power dt so far, J per m (`/energy.flap_work`).
+    pub flap_work: f64,
+    /// Flap power at the last evaluation, W per m.
+    pub last_power: f64,
+    /// The first stable time step, s (the instability check's reference; null before the
+    /// first step).
+    pub first_dt: Option<f64>,
+    /// Σ m g y at t = 0, J per m: the reference of `/energy.potential`.
+    pub potential0: f64,
+    /// The index of the next sample of each sampling clock.
+    pub clocks: CheckpointClocks,
+    /// When each sampled group was last written, s.
+    pub last_sampled: CheckpointLastSampled,
+    /// Fluid particles n.
+    pub particles: u64,
+    /// float64[n] little-endian, base64: x position, m, in the particles' memory order.
+    #[schemars(extend("contentEncoding" = "base64"))]
+    pub x: String,
+    /// float64[n] little-endian, base64: y position, m.
+    #[schemars(extend("contentEncoding" = "base64"))]
+    pub y: String,
+    /// float64[n] little-endian, base64: x velocity, m/s.
+    #[schemars(extend("contentEncoding" = "base64"))]
+    pub vx: String,
+    /// float64[n] little-endian, base64: y velocity, m/s.
+    #[schemars(extend("contentEncoding" = "base64"))]
+    pub vy: String,
+    /// float64[n] little-endian, base64: density, kg/m³.
+    #[schemars(extend("contentEncoding" = "base64"))]
+    pub rho: String,
+    /// float64[n] little-endian, base64: mass, kg per m.
+    #[schemars(extend("contentEncoding" = "base64"))]
+    pub mass: String,
+    /// uint32[n] little-endian, base64: each particle's id, as in `/particles`.
+    #[schemars(extend("contentEncoding" = "base64"))]
+    pub id: String,
+    /// float64[n] little-endian, base64: x acceleration at this state, m/s².
+    #[schemars(extend("contentEncoding" = "base64"))]
+    pub ax: String,
+    /// float64[n] little-endian, base64: y acceleration at this state, m/s².
+    #[schemars(extend("contentEncoding" = "base64"))]
+    pub ay: String,
+    /// float64[n] little-endian, base64: density rate at this state, kg/(m³ s).
+    #[schemars(extend("contentEncoding" = "base64"))]
+    pub drho: String,
+    /// float64[3n] little-endian, base64 (B_xx, B_xy, B_yy per particle): the kernel gradient
+    /// correction handed on to the next evaluation; empty without `physics.kernel_correction`.
+    #[schemars(extend("contentEncoding" = "base64"))]
+    pub correction: String,
+}
+schema!(Checkpoint, "wavetank.Checkpoint", "checkpoint.schema.json");
 
 /// The particle cloud's packed layout, kept under its historical path.
 pub use super::point_cloud as particle_layout;
