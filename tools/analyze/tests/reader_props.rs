@@ -225,13 +225,19 @@ proptest! {
         if m == b.bytes {
             return Ok(()); // the flips cancelled out
         }
-        let invisible = cut_after && {
+        // The cut keeps a third of what follows the chunk. When that still holds the data-end
+        // record, the file keeps its data-section CRC, which sees every flip.
+        let cut_at = e + (m.len() - e) / 3;
+        let data_crc_kept = top_level_records(&b.bytes).iter().any(|&(at, op, len)| {
+            op == mcap::records::op::DATA_END && at + 9 + len as usize <= cut_at
+        });
+        let invisible = cut_after && !data_crc_kept && {
             let clean = chunk_records(&b.bytes[s..e]);
             prop_assert!(!clean.contains("error"), "the base chunk at {} does not read", s);
             chunk_records(&m[s..e]) == clean
         };
         if cut_after {
-            m.truncate(e + (m.len() - e) / 3);
+            m.truncate(cut_at);
         }
         if invisible {
             let clean = exercise(&b.log, &b.bytes[..m.len()]);
