@@ -2,7 +2,13 @@
 //! structs that both the solver's writer and `wavetank-analyze` use, so that a schema, the
 //! writer and the reader cannot drift apart. Every struct has its JSON Schema in `schemas/`,
 //! embedded here with `include_str!`; a test validates every emitted message against it.
+//! The `wavetank.*` schemas are generated from these structs (schemars: the doc comments, with
+//! their units, become the descriptions) by `tests/schemas.rs`, which fails when a struct and
+//! its file differ (`WAVETANK_BLESS=1 cargo test --test schemas` rewrites them); the
+//! `foxglove.*` schemas are Foxglove's official copies, which that test checks the structs
+//! against field by field.
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// Value of the `format_version` key of the `run` metadata record.
@@ -31,6 +37,8 @@ pub fn gauge_topic(name: &str) -> String {
 /// A message type of the log: its schema name and JSON Schema text.
 pub trait Schema {
     const NAME: &'static str;
+    /// The schema's file in `schemas/`.
+    const FILE: &'static str;
     const JSON_SCHEMA: &'static str;
 }
 
@@ -38,37 +46,58 @@ macro_rules! schema {
     ($ty:ty, $name:literal, $file:literal) => {
         impl Schema for $ty {
             const NAME: &'static str = $name;
+            const FILE: &'static str = $file;
             const JSON_SCHEMA: &'static str = include_str!(concat!("../../schemas/", $file));
         }
     };
 }
 
-/// Free-surface elevation at one wave gauge (`/gauges/<name>`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// The message schemas' rule: every field is required and no other is allowed. schemars leaves
+/// `Option` fields out of `required` (serde would take them missing), but the writer always
+/// writes every field, `null` where a value cannot be measured, so a missing one is an error.
+fn strict(schema: &mut schemars::Schema) {
+    let names: Vec<serde_json::Value> = schema
+        .get("properties")
+        .and_then(serde_json::Value::as_object)
+        .map(|p| p.keys().map(|k| k.as_str().into()).collect())
+        .unwrap_or_default();
+    schema.insert("required".into(), names.into());
+    schema.insert("additionalProperties".into(), false.into());
+}
+
+/// Free-surface elevation at one wave gauge (`/gauges/<name>`; the channel metadata `x` is the
+/// gauge position).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[schemars(title = "wavetank.Gauge", transform = strict)]
 pub struct Gauge {
     /// Simulation time, s.
     pub t: f64,
-    /// Elevation above still water, m; `None` where the gauge is dry.
+    /// Elevation of the free surface above still water, m; null where the gauge is dry.
     pub eta: Option<f64>,
 }
 schema!(Gauge, "wavetank.Gauge", "gauge.schema.json");
 
 /// Free-surface profile on a uniform x grid (`/surface`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[schemars(title = "wavetank.Surface", transform = strict)]
 pub struct Surface {
+    /// Simulation time, s.
     pub t: f64,
     /// x of the first grid point, m.
     pub x0: f64,
-    /// Grid spacing, m.
+    /// Grid spacing, m (positive).
+    #[schemars(extend("exclusiveMinimum" = 0))]
     pub dx: f64,
-    /// Elevation above still water at x0 + i·dx, m; `None` where dry.
+    /// Elevation above still water at x0 + i·dx, m; null where dry or under the flap.
     pub eta: Vec<Option<f64>>,
 }
 schema!(Surface, "wavetank.Surface", "surface.schema.json");
 
-/// Flap wavemaker state and the load the water puts on it (`/flap`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// Flap wavemaker state (Eq. 7) and the load the water puts on it (`/flap`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[schemars(title = "wavetank.Flap", transform = strict)]
 pub struct Flap {
+    /// Simulation time, s.
     pub t: f64,
     /// Rotation about the hinge, rad, positive when the top leans toward +x.
     pub angle: f64,
@@ -83,34 +112,46 @@ pub struct Flap {
 }
 schema!(Flap, "wavetank.Flap", "flap.schema.json");
 
-/// Energy budget per m width (`/energy`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// Energy budget per m width (`/energy`); `flap_work − (total − total(0))` is the energy
+/// dissipated.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[schemars(title = "wavetank.Energy", transform = strict)]
 pub struct Energy {
+    /// Simulation time, s.
     pub t: f64,
+    /// Kinetic energy of the fluid, J per m width.
     pub kinetic: f64,
-    /// Gravitational potential energy relative to t = 0.
+    /// Gravitational potential energy relative to t = 0, J per m width.
     pub potential: f64,
-    /// Elastic energy stored by the equation of state.
+    /// Elastic energy stored by the equation of state, J per m width.
     pub internal: f64,
-    /// Energy stored in the boundary (penalty springs); 0 if the boundary stores none.
+    /// Energy stored in the boundary (penalty springs), J per m width; 0 if the boundary
+    /// stores none.
     pub wall: f64,
-    /// ∫ power dt since t = 0.
+    /// ∫ power dt since t = 0: work the flap has done on the water, J per m width.
     pub flap_work: f64,
-    /// kinetic + potential + internal + wall.
+    /// kinetic + potential + internal + wall, J per m width.
     pub total: f64,
     /// Fluid mass, kg per m width.
     pub mass: f64,
 }
 schema!(Energy, "wavetank.Energy", "energy.schema.json");
 
-/// Solver state (`/solver`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+/// Time-step and stability state of the SPH solver (`/solver`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[schemars(title = "wavetank.Solver", transform = strict)]
 pub struct Solver {
+    /// Simulation time, s.
     pub t: f64,
+    /// Number of time steps taken so far.
     pub step: u64,
+    /// The current time step, s.
     pub dt: f64,
+    /// Largest fluid particle speed, m/s.
     pub max_speed: f64,
+    /// Largest density over the reference density ρ0 (dimensionless).
     pub max_density_ratio: f64,
+    /// Number of fluid particles.
     pub particles: u64,
 }
 schema!(Solver, "wavetank.Solver", "solver.schema.json");
@@ -225,10 +266,10 @@ pub struct Log {
 }
 schema!(Log, "foxglove.Log", "log.schema.json");
 
-/// The sampling clocks at a checkpoint: the index of the next sample each one takes (sample
-/// k of a clock at `rate` is due at k / rate; the checkpoint clock's rate is
-/// 1 / `output.checkpoint_interval`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+/// The sampling clocks at a checkpoint: the index k of the next sample each one takes (due at
+/// k / rate; the checkpoint clock's rate is 1 / `output.checkpoint_interval`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[schemars(inline, transform = strict)]
 pub struct CheckpointClocks {
     pub gauges: u64,
     pub surface: u64,
@@ -237,9 +278,10 @@ pub struct CheckpointClocks {
     pub checkpoint: u64,
 }
 
-/// When each sampled group was last written (`None`: not yet), so the samples a stop writes
-/// are not written twice.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+/// The simulation time, s, each sampled group was last written at (null: not yet), so the
+/// samples a stop writes are not written twice.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[schemars(inline, transform = strict)]
 pub struct CheckpointLastSampled {
     pub gauges: Option<f64>,
     pub surface: Option<f64>,
@@ -251,7 +293,8 @@ pub struct CheckpointLastSampled {
 /// continues exactly. Numbers are JSON numbers written in their shortest exact form (they read
 /// back to the same bits); the per-particle arrays are base64 of little-endian arrays in the
 /// particles' current memory order (`id` maps it to the ids of `/particles`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[schemars(title = "wavetank.Checkpoint", transform = strict)]
 pub struct Checkpoint {
     /// Simulation time, s.
     pub t: f64,
@@ -265,30 +308,50 @@ pub struct Checkpoint {
     pub flap_work: f64,
     /// Flap power at the last evaluation, W per m.
     pub last_power: f64,
-    /// The first stable time step, s (the instability check's reference; `None` before the
+    /// The first stable time step, s (the instability check's reference; null before the
     /// first step).
     pub first_dt: Option<f64>,
     /// Σ m g y at t = 0, J per m: the reference of `/energy.potential`.
     pub potential0: f64,
+    /// The index of the next sample of each sampling clock.
     pub clocks: CheckpointClocks,
+    /// When each sampled group was last written, s.
     pub last_sampled: CheckpointLastSampled,
     /// Fluid particles n.
     pub particles: u64,
-    /// float64[n] each: position (m), velocity (m/s), density (kg/m³), mass (kg per m).
+    /// float64[n] little-endian, base64: x position, m, in the particles' memory order.
+    #[schemars(extend("contentEncoding" = "base64"))]
     pub x: String,
+    /// float64[n] little-endian, base64: y position, m.
+    #[schemars(extend("contentEncoding" = "base64"))]
     pub y: String,
+    /// float64[n] little-endian, base64: x velocity, m/s.
+    #[schemars(extend("contentEncoding" = "base64"))]
     pub vx: String,
+    /// float64[n] little-endian, base64: y velocity, m/s.
+    #[schemars(extend("contentEncoding" = "base64"))]
     pub vy: String,
+    /// float64[n] little-endian, base64: density, kg/m³.
+    #[schemars(extend("contentEncoding" = "base64"))]
     pub rho: String,
+    /// float64[n] little-endian, base64: mass, kg per m.
+    #[schemars(extend("contentEncoding" = "base64"))]
     pub mass: String,
-    /// uint32[n]: the particle ids.
+    /// uint32[n] little-endian, base64: each particle's id, as in `/particles`.
+    #[schemars(extend("contentEncoding" = "base64"))]
     pub id: String,
-    /// float64[n] each: the rates at this state, m/s² and kg/(m³ s).
+    /// float64[n] little-endian, base64: x acceleration at this state, m/s².
+    #[schemars(extend("contentEncoding" = "base64"))]
     pub ax: String,
+    /// float64[n] little-endian, base64: y acceleration at this state, m/s².
+    #[schemars(extend("contentEncoding" = "base64"))]
     pub ay: String,
+    /// float64[n] little-endian, base64: density rate at this state, kg/(m³ s).
+    #[schemars(extend("contentEncoding" = "base64"))]
     pub drho: String,
-    /// float64[3n] (B_xx, B_xy, B_yy per particle): the kernel correction handed on to the
-    /// next evaluation; empty without `physics.kernel_correction`.
+    /// float64[3n] little-endian, base64 (B_xx, B_xy, B_yy per particle): the kernel gradient
+    /// correction handed on to the next evaluation; empty without `physics.kernel_correction`.
+    #[schemars(extend("contentEncoding" = "base64"))]
     pub correction: String,
 }
 schema!(Checkpoint, "wavetank.Checkpoint", "checkpoint.schema.json");

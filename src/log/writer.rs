@@ -83,9 +83,9 @@ pub struct LogWriter<W: Write + Seek = BufWriter<File>> {
     channels: HashMap<String, u16>,
     sequence: u32,
     info: RunInfo,
+    /// When the log was opened: `wall_seconds` in the `run` record counts from here.
+    opened: Instant,
     last_flush: Instant,
-    /// When the log was created: the `run` record's `wall_seconds` count from here.
-    created: Instant,
     flush_interval: Duration,
     /// Simulation time of the last message written, s.
     last_t: Option<f64>,
@@ -161,8 +161,8 @@ impl<W: Write + Seek> LogWriter<W> {
             channels: HashMap::new(),
             sequence: 0,
             info,
+            opened: Instant::now(),
             last_flush: Instant::now(),
-            created: Instant::now(),
             flush_interval: Duration::from_secs_f64(case.output.flush_interval),
             last_t: None,
             flushed_t: None,
@@ -237,7 +237,7 @@ impl<W: Write + Seek> LogWriter<W> {
         // Wall-clock seconds since the log was opened (DESIGN.md §3: `wall_seconds` at the stop).
         m.insert(
             "wall_seconds".into(),
-            format!("{:.3}", self.created.elapsed().as_secs_f64()),
+            format!("{:.3}", self.opened.elapsed().as_secs_f64()),
         );
         m.extend(self.run_extra.clone());
         self.metadata(messages::METADATA_RUN, m)

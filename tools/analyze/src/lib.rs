@@ -12,6 +12,7 @@ pub mod error;
 pub mod export;
 mod fit;
 mod glob;
+pub mod html;
 pub mod info;
 pub mod log_reader;
 pub mod metric_diff;
@@ -34,8 +35,9 @@ pub fn run(cli: cli::Cli) -> anyhow::Result<Outcome> {
             log,
             json,
             plots,
+            html,
             window,
-        } => report::run(&log, json, plots.as_deref(), window),
+        } => report::run(&log, json, plots.as_deref(), window, html.as_deref()),
         cli::Command::Diff {
             a,
             b,
