@@ -23,6 +23,8 @@ pub enum Command {
     Check(CheckArgs),
     /// Time the solver on the DualSPHysics peer's flap flume at a few particle counts.
     Bench(BenchArgs),
+    /// Run every case of a sweep file (a base case and overrides), several at once.
+    Sweep(SweepArgs),
 }
 
 /// A case file and the overrides `run` and `check` share.
@@ -98,6 +100,29 @@ pub struct BenchArgs {
     /// how `bench` runs each size in a fresh child, so each peak memory is its own.
     #[arg(long, hide = true, requires = "particles")]
     pub single: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct SweepArgs {
+    /// The sweep file (JSON): a base case and a `grid` and/or `list` of overrides.
+    pub sweep: PathBuf,
+    /// Runs at once (default: the cores divided by --threads).
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]
+    pub jobs: Option<u16>,
+    /// Worker threads per run (default: the cores divided by --jobs). Logs are identical
+    /// whatever the count.
+    #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]
+    pub threads: Option<u16>,
+    /// Directory of the logs and index.json (default runs/<sweep name>; created if its parent
+    /// exists).
+    #[arg(long, value_name = "DIR")]
+    pub out_dir: Option<PathBuf>,
+    /// Run exactly the run with this index (0-based), as one Slurm array task does.
+    #[arg(long, value_name = "I", conflicts_with_all = ["jobs", "emit_slurm"])]
+    pub task: Option<usize>,
+    /// Write a Slurm job-array script (one task per run) to FILE instead of running.
+    #[arg(long, value_name = "FILE")]
+    pub emit_slurm: Option<PathBuf>,
 }
 
 /// A duration that must be a positive, finite number of seconds.
@@ -290,13 +315,48 @@ mod tests {
     }
 
     #[test]
+    fn a_full_sweep_command_line_parses() {
+        let Command::Sweep(a) = parse(&[
+            "sweep",
+            "s.json",
+            "--jobs",
+            "2",
+            "--threads",
+            "1",
+            "--out-dir",
+            "d",
+            "--emit-slurm",
+            "a.sh",
+        ])
+        .unwrap()
+        .command
+        else {
+            panic!("expected sweep");
+        };
+        assert_eq!(a.sweep, PathBuf::from("s.json"));
+        assert_eq!((a.jobs, a.threads, a.task), (Some(2), Some(1), None));
+        assert_eq!(a.out_dir, Some(PathBuf::from("d")));
+        assert_eq!(a.emit_slurm, Some(PathBuf::from("a.sh")));
+        let Command::Sweep(a) = parse(&["sweep", "s.json", "--task", "3"]).unwrap().command else {
+            panic!("expected sweep");
+        };
+        assert_eq!(a.task, Some(3));
+    }
+
+    #[test]
     fn bad_command_lines_are_rejected() {
         use ErrorKind::*;
         let cases: &[(&[&str], ErrorKind)] = &[
             (&[], DisplayHelpOnMissingArgumentOrSubcommand),
             (&["run"], MissingRequiredArgument),
             (&["check"], MissingRequiredArgument),
-            (&["sweep", "c.json"], InvalidSubcommand),
+            (&["sweep"], MissingRequiredArgument),
+            (&["sweep", "s.json", "--task", "-1"], UnknownArgument),
+            (
+                &["sweep", "s.json", "--task", "1", "--jobs", "2"],
+                ArgumentConflict,
+            ),
+            (&["sweep", "s.json", "--jobs", "0"], ValueValidation),
             (&["run", "c.json", "--bogus"], UnknownArgument),
             // Only `run` writes a log or shows progress.
             (&["check", "c.json", "--quiet"], UnknownArgument),

@@ -22,6 +22,7 @@ pub mod physics;
 pub mod run;
 pub mod simulation;
 pub mod surface;
+pub mod sweep;
 pub mod theory;
 pub mod timing;
 pub mod utc;

@@ -19,6 +19,7 @@ fn main() -> ExitCode {
         Command::Check(args) => commands::check(args),
         Command::Run(args) => commands::run(args),
         Command::Bench(args) => commands::bench(args),
+        Command::Sweep(args) => commands::sweep(args),
     };
     match result {
         Ok(Ended::Ok) => ExitCode::SUCCESS,

@@ -4,6 +4,7 @@
 mod bench;
 mod check;
 mod run;
+mod sweep;
 
 use std::path::Path;
 
@@ -13,6 +14,7 @@ use crate::cli::CaseArgs;
 pub use bench::{bench, BenchResult};
 pub use check::check;
 pub use run::run;
+pub use sweep::sweep;
 
 /// How a command that was not refused ended. Everything it had to say has been printed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

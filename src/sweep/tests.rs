@@ -1,0 +1,175 @@
+//! Sweep expansion: grid × list, key paths as `--set` takes them, errors naming the key and
+//! the run, fixed log names.
+
+use std::path::Path;
+
+use serde_json::{json, Value};
+
+use super::*;
+
+fn tiny() -> Value {
+    serde_json::from_str(include_str!("../../tests/cases/tiny.json")).unwrap()
+}
+
+fn expand(sweep: Value) -> Result<Sweep, SweepError> {
+    Sweep::from_json_str(&sweep.to_string(), Path::new("s.json"))
+}
+
+#[test]
+fn a_grid_is_a_cartesian_product_and_a_list_follows_it() {
+    let s = expand(json!({
+        "name": "g", "base": tiny(),
+        "grid": {"wavemaker.amplitude": [0.005, 0.01], "wavemaker.period": [0.7, 0.8, 0.9]},
+        "list": [{"tank.water_depth": 0.11, "gauges[1].x": 0.7}]
+    }))
+    .unwrap();
+    assert_eq!(s.runs.len(), 2 * 3 + 1);
+    let amps: Vec<f64> = s.runs[..6]
+        .iter()
+        .map(|r| r.case.wavemaker.as_ref().unwrap().amplitude)
+        .collect();
+    assert_eq!(amps, [0.005, 0.005, 0.005, 0.01, 0.01, 0.01]);
+    let periods: Vec<f64> = s.runs[..6]
+        .iter()
+        .map(|r| r.case.wavemaker.as_ref().unwrap().period)
+        .collect();
+    assert_eq!(periods, [0.7, 0.8, 0.9, 0.7, 0.8, 0.9]);
+    let last = &s.runs[6];
+    assert_eq!(last.case.tank.water_depth, 0.11);
+    // The key path with an index reached the second gauge; the base's amplitude is kept.
+    assert_eq!(last.case.gauges[1].x, 0.7);
+    assert_eq!(last.case.wavemaker.as_ref().unwrap().amplitude, 0.01);
+    assert_eq!(
+        s.varied_keys(),
+        [
+            "wavemaker.amplitude",
+            "wavemaker.period",
+            "gauges[1].x",
+            "tank.water_depth"
+        ]
+    );
+    for (i, r) in s.runs.iter().enumerate() {
+        assert_eq!(r.index, i);
+        assert!(r.stem.starts_with(&format!("g-{i}-")), "{}", r.stem);
+    }
+}
+
+#[test]
+fn log_names_are_fixed_by_the_override_set() {
+    let a = expand(json!({"name": "n", "base": tiny(),
+        "list": [{"wavemaker.period": 0.7, "wavemaker.amplitude": 0.005}]}))
+    .unwrap();
+    let b = expand(json!({"name": "n", "base": tiny(),
+        "list": [{"wavemaker.amplitude": 0.005, "wavemaker.period": 0.7}]}))
+    .unwrap();
+    let c = expand(json!({"name": "n", "base": tiny(),
+        "list": [{"wavemaker.amplitude": 0.006, "wavemaker.period": 0.7}]}))
+    .unwrap();
+    assert_eq!(a.runs[0].stem, b.runs[0].stem);
+    assert_ne!(a.runs[0].stem, c.runs[0].stem);
+    assert_eq!(a.runs[0].log_name(), format!("{}.mcap", a.runs[0].stem));
+}
+
+#[test]
+fn a_relative_base_is_read_beside_the_sweep_file() {
+    let dir = std::env::temp_dir().join(format!("wavetank-sweep-base-{}", std::process::id()));
+    std::fs::create_dir_all(dir.join("sub")).unwrap();
+    std::fs::write(dir.join("tiny.json"), tiny().to_string()).unwrap();
+    let file = dir.join("sub/s.json");
+    let text = json!({"name": "r", "base": "../tiny.json",
+        "grid": {"duration": [0.5, 1.0]}})
+    .to_string();
+    let s = Sweep::from_json_str(&text, &file).unwrap();
+    assert_eq!(s.runs.len(), 2);
+    assert_eq!(s.runs[1].case.duration, 1.0);
+    let e = Sweep::from_json_str(&text.replace("../tiny", "../none"), &file).unwrap_err();
+    assert!(e.message.starts_with("base: cannot read"), "{e}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
+
+/// Each bad sweep is refused with a message naming the key (and the run, for a case error).
+#[test]
+fn bad_sweeps_name_the_key() {
+    let cases: Vec<(Value, &str)> = vec![
+        (
+            json!({"name": "b", "base": tiny(), "grid": {"wavemaker.amplitud": [0.01]}}),
+            "run 0 (wavemaker.amplitud=0.01): wavemaker.amplitud",
+        ),
+        (
+            json!({"name": "b", "base": tiny(), "list": [{}, {"wavemaker.period": -1.0}]}),
+            "run 1 (wavemaker.period=-1.0): wavemaker.period",
+        ),
+        (
+            json!({"name": "b", "base": tiny(), "list": [{"gauges[5].x": 0.3}]}),
+            "run 0 (gauges[5].x=0.3): --set gauges[5].x=0.3: index 5 is past the end",
+        ),
+        (
+            json!({"name": "b", "base": tiny(), "grid": {"duration": []}}),
+            "grid.duration: must be a non-empty list",
+        ),
+        (
+            json!({"name": "b", "base": tiny(), "list": [3]}),
+            "list[0]:",
+        ),
+        (
+            json!({"name": "b", "base": tiny()}),
+            "grid, list: the sweep has no run",
+        ),
+        (json!({"base": tiny(), "list": [{}]}), "name: missing"),
+        (
+            json!({"name": "a/b", "base": tiny(), "list": [{}]}),
+            "name: must be",
+        ),
+        (json!({"name": "b", "list": [{}]}), "base: missing"),
+        (
+            json!({"name": "b", "base": 4, "list": [{}]}),
+            "base: must be",
+        ),
+        (
+            json!({"name": "b", "base": tiny(), "list": [{}], "grids": {}}),
+            "grids: unknown key",
+        ),
+    ];
+    for (sweep, want) in cases {
+        let e = expand(sweep.clone()).expect_err(&sweep.to_string());
+        assert!(e.to_string().starts_with("s.json: "), "{e}");
+        assert!(
+            e.message.starts_with(want),
+            "{sweep}\n  gave: {e}\n  want: {want}"
+        );
+    }
+}
+
+#[test]
+fn a_sweep_file_is_told_from_a_case_file_by_its_base() {
+    assert!(is_sweep_file(
+        r#"{"name": "s", "base": "c.json", "list": []}"#
+    ));
+    assert!(!is_sweep_file(include_str!("../../tests/cases/tiny.json")));
+    assert!(!is_sweep_file("not json"));
+}
+
+#[test]
+fn the_slurm_array_covers_every_run_and_sizes_its_tasks() {
+    let s = expand(json!({"name": "sl", "base": tiny(), "grid": {"duration": [0.5, 1.0, 1.5]}}))
+        .unwrap();
+    let task = SlurmTask::for_sweep(&s, 2);
+    assert_eq!(task.cpus, 1, "the tiny tank is one thread's work");
+    assert!(task.memory_mb >= 256);
+    let script = slurm_script(
+        &s,
+        task,
+        Path::new("/bin/wavetank"),
+        Path::new("/d/s.json"),
+        Path::new("/d/out"),
+    );
+    assert!(script.starts_with("#!/bin/bash\n"));
+    for line in [
+        "#SBATCH --array=0-2\n",
+        "#SBATCH --cpus-per-task=1\n",
+        "#SBATCH --output=/d/out/slurm-%A_%a.out\n",
+        "exec /bin/wavetank sweep /d/s.json --out-dir /d/out --task \"$SLURM_ARRAY_TASK_ID\"",
+    ] {
+        assert!(script.contains(line), "missing {line:?} in\n{script}");
+    }
+}
