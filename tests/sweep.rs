@@ -202,7 +202,7 @@ fn sigint_leaves_every_log_finished_and_a_rerun_completes_the_rest() {
                {"duration": 1.0, "wavemaker.period": 0.9}]),
     );
     let out = dir.join("out");
-    let mut child = Command::new(solver_bin())
+    let child = Command::new(solver_bin())
         .arg("sweep")
         .arg(&file)
         .arg("--out-dir")

@@ -36,6 +36,17 @@ pub enum Command {
         #[arg(long, value_name = "T0:T1", value_parser = parse_window)]
         window: Option<(f64, f64)>,
     },
+    /// A sweep's table (one row per run against linear theory) and figures, from DIR/index.json.
+    Study {
+        /// The sweep's output directory (holding index.json and the logs).
+        dir: PathBuf,
+        /// Print one JSON object instead of the table.
+        #[arg(long)]
+        json: bool,
+        /// Write the SVG figures into this directory (created if missing).
+        #[arg(long, value_name = "DIR")]
+        plots: Option<PathBuf>,
+    },
     /// Compare two logs; exit 1 when they differ beyond tolerance.
     Diff {
         a: PathBuf,

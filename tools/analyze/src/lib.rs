@@ -15,6 +15,7 @@ pub mod log_reader;
 mod plots;
 mod reflection;
 pub mod report;
+pub mod study;
 
 /// What a command concluded, when it ran to the end.
 pub enum Outcome {
@@ -40,5 +41,6 @@ pub fn run(cli: cli::Cli) -> anyhow::Result<Outcome> {
             atol,
             topic,
         } => diff::run(&a, &b, rtol, atol, topic.as_deref()),
+        cli::Command::Study { dir, json, plots } => study::run(&dir, json, plots.as_deref()),
     }
 }

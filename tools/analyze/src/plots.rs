@@ -77,7 +77,7 @@ fn sanitize(s: &str) -> String {
 }
 
 /// Runs of consecutive wet samples, so dry gaps show as gaps.
-fn runs(t: &[f64], y: &[Option<f64>]) -> Vec<Vec<(f64, f64)>> {
+pub(crate) fn runs(t: &[f64], y: &[Option<f64>]) -> Vec<Vec<(f64, f64)>> {
     let mut out = vec![];
     let mut cur = vec![];
     for (&ti, v) in t.iter().zip(y) {
@@ -96,7 +96,7 @@ fn runs(t: &[f64], y: &[Option<f64>]) -> Vec<Vec<(f64, f64)>> {
     out
 }
 
-fn range(vals: impl Iterator<Item = f64>) -> (f64, f64) {
+pub(crate) fn range(vals: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = vals
         .filter(|v| v.is_finite())
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
