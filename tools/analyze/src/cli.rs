@@ -94,6 +94,22 @@ mod tests {
     }
 
     #[test]
+    fn study_takes_a_directory_json_and_plots() {
+        match parse(&["study", "runs/stroke", "--json", "--plots", "figs"])
+            .unwrap()
+            .command
+        {
+            Command::Study { dir, json, plots } => {
+                assert_eq!(dir, PathBuf::from("runs/stroke"));
+                assert!(json);
+                assert_eq!(plots, Some(PathBuf::from("figs")));
+            }
+            c => panic!("parsed as {c:?}"),
+        }
+        assert!(parse(&["study"]).is_err());
+    }
+
+    #[test]
     fn report_takes_its_flags_and_a_window() {
         let cli = parse(&[
             "report", "run.mcap", "--json", "--plots", "figs", "--window", "1.5:3",

@@ -75,6 +75,8 @@ pub struct Row {
     pub flap_period: Option<f64>,
     pub period_error_pct: Option<f64>,
     pub reflection: Option<f64>,
+    /// a at W4, where the log has it: on a beach study, what is left of the wave (Fig. 11).
+    pub a_w4: Option<f64>,
     /// Measured H / λ (λ measured, else theory): above ~0.02 linear theory is not expected to hold.
     pub steepness: Option<f64>,
     pub wall_seconds: Option<f64>,
@@ -193,6 +195,13 @@ impl Row {
             flap_period: t_flap,
             period_error_pct: pct(t_num, t_flap),
             reflection: a.and_then(|a| a.report.reflection.coefficient),
+            a_w4: half(a.and_then(|a| {
+                a.report
+                    .gauges
+                    .iter()
+                    .find(|g| g.name == "W4")
+                    .and_then(|g| g.height)
+            })),
             steepness: match (a_num, lambda.or(lambda_th)) {
                 (Some(a), Some(l)) if l > 0.0 => Some(2.0 * a / l),
                 _ => None,

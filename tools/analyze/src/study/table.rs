@@ -51,14 +51,14 @@ pub fn table(study: &Study, rows: &[Row]) -> String {
         .max(10);
     let _ = writeln!(
         s,
-        "{:>3}  {:<pw$}  {:<11}  {:>9} {:>9} {:>7}  {:>7} {:>7} {:>7} {:>7} {:>7}  {:>6} {:>6} {:>6}  {:>5}",
+        "{:>3}  {:<pw$}  {:<11}  {:>9} {:>9} {:>7}  {:>7} {:>7} {:>7} {:>7} {:>7}  {:>6} {:>6} {:>6}  {:>5}  {:>9}",
         "run", "parameters", "status", "a num", "a Eq15", "err%", "λ num", "λ disp", "err%",
-        "λ sw", "err%", "T", "T_f", "err%", "Kr"
+        "λ sw", "err%", "T", "T_f", "err%", "Kr", "a W4"
     );
     for r in rows {
         let _ = writeln!(
             s,
-            "{:>3}  {:<pw$}  {:<11}  {:>9} {:>9} {:>7}  {:>7} {:>7} {:>7} {:>7} {:>7}  {:>6} {:>6} {:>6}  {:>5}",
+            "{:>3}  {:<pw$}  {:<11}  {:>9} {:>9} {:>7}  {:>7} {:>7} {:>7} {:>7} {:>7}  {:>6} {:>6} {:>6}  {:>5}  {:>9}",
             r.index,
             params(study, r),
             r.status,
@@ -74,6 +74,7 @@ pub fn table(study: &Study, rows: &[Row]) -> String {
             num(r.flap_period, 4),
             num(r.period_error_pct, 2),
             num(r.reflection, 3),
+            num(r.a_w4, 6),
         );
     }
     for r in rows {
