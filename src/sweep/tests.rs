@@ -173,3 +173,37 @@ fn the_slurm_array_covers_every_run_and_sizes_its_tasks() {
         assert!(script.contains(line), "missing {line:?} in\n{script}");
     }
 }
+
+/// Eight tasks recording their runs at once (each its own open of the lock file, as separate
+/// processes would be) lose none of each other's entries.
+#[test]
+fn concurrent_index_updates_lose_no_entry() {
+    let dir = std::env::temp_dir().join(format!("wavetank-index-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let s = expand(json!({"name": "c", "base": tiny(),
+        "grid": {"duration": [0.1, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8]}}))
+    .unwrap();
+    std::thread::scope(|scope| {
+        for i in 0..8 {
+            let (dir, s) = (&dir, &s);
+            scope.spawn(move || {
+                Index::update(dir, s, |idx| {
+                    idx.runs[i].status = RunStatus::Refused;
+                    idx.runs[i].exit_code = Some(2);
+                    idx.runs[i].reason = Some(format!("task {i}"));
+                })
+                .unwrap();
+            });
+        }
+    });
+    let idx = Index::read(&dir).unwrap();
+    for (i, e) in idx.runs.iter().enumerate() {
+        assert_eq!(e.status, RunStatus::Refused, "entry {i} lost: {e:?}");
+        assert_eq!(e.reason.as_deref(), Some(format!("task {i}").as_str()));
+    }
+    // A later update keeps them: the old entry's states that no log can show survive.
+    Index::update(&dir, &s, |_| {}).unwrap();
+    assert_eq!(Index::read(&dir).unwrap(), idx);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
