@@ -94,11 +94,13 @@ def main() -> int:
         if not (d / "index.json").is_file():
             md += ["**Not run yet.**", ""]
             continue
-        study = subprocess.run([BIN / "wavetank-analyze", "study", d, "--json"],
-                               capture_output=True, text=True, timeout=1800)
-        table = subprocess.run([BIN / "wavetank-analyze", "study", d, "--plots",
-                                docs / "studies" / name], capture_output=True, text=True,
-                               timeout=1800)
+        # Relative paths, so the generated file names no machine's directories.
+        rel = d.relative_to(ROOT) if d.is_relative_to(ROOT) else d
+        plots = (docs / "studies" / name).relative_to(ROOT)
+        study = subprocess.run([BIN / "wavetank-analyze", "study", rel, "--json"],
+                               capture_output=True, text=True, timeout=1800, cwd=ROOT)
+        table = subprocess.run([BIN / "wavetank-analyze", "study", rel, "--plots", plots],
+                               capture_output=True, text=True, timeout=1800, cwd=ROOT)
         try:
             rows = json.loads(study.stdout)["runs"]
         except (json.JSONDecodeError, KeyError):
