@@ -155,7 +155,7 @@ impl Sweep {
                 .collect();
             let case = Case::from_json_with_sets(&base.to_string(), &set_exprs)
                 .map_err(|e| err(format!("run {index} ({}): {e}", set_exprs.join(", "))))?;
-            let stem = format!("{name}-{index}-{}", short_hash(&set_exprs));
+            let stem = format!("{name}-{index}-{}", short_hash(&base, &set_exprs));
             runs.push(SweepRun {
                 index,
                 overrides,
@@ -259,12 +259,15 @@ fn to_pairs(m: &Map<String, Value>) -> Vec<(String, Value)> {
     m.iter().map(|(k, v)| (k.clone(), v.clone())).collect()
 }
 
-/// Eight hex digits of the FNV-1a hash of the `--set` expressions, sorted: the same override
-/// set gets the same log name whatever order its keys are written in, and an edited sweep file
-/// (a value changed at the same index) gets a new name instead of reusing an old log.
-fn short_hash(sets: &[String]) -> String {
+/// Eight hex digits of the FNV-1a hash of the base case (as written) and the `--set`
+/// expressions, sorted: the same override set on the same base gets the same log name whatever
+/// order its keys are written in, and an edited sweep file (a value changed at the same index,
+/// or a changed base case) gets a new name instead of passing an old log off as finished.
+fn short_hash(base: &Value, sets: &[String]) -> String {
+    let base = base.to_string();
     let mut sorted: Vec<&String> = sets.iter().collect();
     sorted.sort();
+    sorted.insert(0, &base);
     // FNV-1a, 64 bit (Fowler, Noll, Vo): offset basis and prime of the published algorithm.
     let mut h: u64 = 0xcbf2_9ce4_8422_2325;
     for s in sorted {

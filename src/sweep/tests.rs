@@ -67,6 +67,15 @@ fn log_names_are_fixed_by_the_override_set() {
     .unwrap();
     assert_eq!(a.runs[0].stem, b.runs[0].stem);
     assert_ne!(a.runs[0].stem, c.runs[0].stem);
+    let mut other_base = tiny();
+    other_base["duration"] = json!(1.0);
+    let d = expand(json!({"name": "n", "base": other_base,
+        "list": [{"wavemaker.period": 0.7, "wavemaker.amplitude": 0.005}]}))
+    .unwrap();
+    assert_ne!(
+        a.runs[0].stem, d.runs[0].stem,
+        "a changed base case gets new log names"
+    );
     assert_eq!(a.runs[0].log_name(), format!("{}.mcap", a.runs[0].stem));
 }
 
