@@ -80,7 +80,17 @@ def main() -> int:
           f"(`{runs.relative_to(ROOT) if runs.is_relative_to(ROOT) else runs}/<name>/`); do not edit by hand.",
           "Run a study with `wavetank sweep cases/studies/<name>.json` (logs and `index.json` in "
           "`runs/<name>/`), look at it with `wavetank-analyze study runs/<name> --plots DIR`, "
-          "then re-run this script.", ""]
+          "then re-run this script.", "",
+          "**Status (December 2026).** No study has been run at its full resolution yet. The "
+          "whole chain (sweep → index → study table and figures) is exercised on a coarse, short "
+          "sweep by `tests/study.rs`, and the sweep/Slurm machinery by `tests/sweep.rs` and "
+          "`tools/slurm-local.sh`. The cost lines below are `wavetank check`'s estimates (ten "
+          "timed steps per case, taken on a 2-core machine shared with other builds, so they "
+          "vary by 2–3× from one call to the next) and they underestimate a sweep on such a "
+          "machine: the slope study's first layout (beach toe at W1 + 2 λ, since moved to "
+          "W1 + 3.5 λ because W1's window held under two periods) was estimated at 0.13–0.27 h "
+          "for its three runs and took 1244 s and 1265 s per run (one thread each, two at once, "
+          "load average ≈ 17). Budget a few times the estimate unless the machine is idle.", ""]
     for sweep in sorted((ROOT / "cases" / "studies").glob("*.json")):
         s = json.loads(sweep.read_text())
         name = s["name"]
