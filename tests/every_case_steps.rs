@@ -2,12 +2,14 @@
 //! parses but cannot run (a beach the lattice leaks through, a flap the grid does not reach, a
 //! scheme whose time step collapses) fails here before a user meets it. Case files are the
 //! `.json` files under `cases/`, except `ci_bounds.json` (the CI suite's bounds) and sweep
-//! files under `cases/sweeps/`.
+//! files under `cases/sweeps/`. A sweep file elsewhere (`cases/studies/`) is expanded, every
+//! run's case validated, and its first and last runs stepped.
 
 use std::path::{Path, PathBuf};
 
 use wavetank::case::Case;
 use wavetank::simulation::Simulation;
+use wavetank::sweep::{is_sweep_file, Sweep};
 
 /// Steps taken per case: enough for the rates to feed back into the state through both
 /// halves of a step and a neighbour reorder.
@@ -47,11 +49,24 @@ fn every_case_file_builds_and_steps() {
     );
     files.sort();
     assert!(files.len() >= 10, "found only {files:?}");
+    let mut cases = Vec::new();
     for path in &files {
         let text = std::fs::read_to_string(path).unwrap();
+        if is_sweep_file(&text) {
+            let sweep = Sweep::load(path).unwrap_or_else(|e| panic!("{e}"));
+            let (first, last) = (&sweep.runs[0], &sweep.runs[sweep.runs.len() - 1]);
+            cases.push((path.join(&first.stem), first.case.clone()));
+            if last.index != first.index {
+                cases.push((path.join(&last.stem), last.case.clone()));
+            }
+            continue;
+        }
         let case = Case::from_json_with_sets(&text, &[])
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        let mut sim = Simulation::new(&case).unwrap();
+        cases.push((path.clone(), case));
+    }
+    for (path, case) in &cases {
+        let mut sim = Simulation::new(case).unwrap();
         let masses = by_id(&sim);
         let n = sim.particles.len();
         assert!(n > 0, "{}: no fluid particles", path.display());
