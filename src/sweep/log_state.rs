@@ -1,7 +1,12 @@
 //! Whether a run's log exists and how it ended, from its last `run` metadata record
 //! (DESIGN.md §3: written as `running` at the start and again when the run stops; the last wins).
 
+use std::fs::File;
+use std::io::{Read, Seek, SeekFrom};
 use std::path::Path;
+
+use mcap::records::Record;
+use mcap::sans_io::{SummaryReadEvent, SummaryReader, SummaryReaderOptions};
 
 use crate::log::messages::METADATA_RUN;
 
@@ -19,28 +24,18 @@ pub enum LogState {
 }
 
 impl LogState {
-    /// Read the state of the log at `path`. The whole file is read: sweep logs are small next to
-    /// the run that wrote them, and the summary's metadata index needs the file's end.
+    /// Read the state of the log at `path` from its summary section and its last `run`
+    /// metadata record only (seeks, not the whole file: the index reads every log of a sweep
+    /// each time it is updated).
     pub fn of(path: &Path) -> LogState {
-        let Ok(buf) = std::fs::read(path) else {
+        let Ok(mut file) = File::open(path) else {
             return if path.exists() {
                 LogState::CutShort
             } else {
                 LogState::Missing
             };
         };
-        let Ok(Some(summary)) = mcap::read::Summary::read(&buf) else {
-            return LogState::CutShort;
-        };
-        let last = summary
-            .metadata_indexes
-            .iter()
-            .filter(|m| m.name == METADATA_RUN)
-            .max_by_key(|m| m.offset);
-        let status = last
-            .and_then(|idx| mcap::read::metadata(&buf, idx).ok())
-            .and_then(|m| m.metadata.get("status").cloned());
-        match status {
+        match last_run_status(&mut file) {
             Some(s) if s != "running" => LogState::Closed(s),
             _ => LogState::CutShort,
         }
@@ -49,5 +44,40 @@ impl LogState {
     /// A finished run: the sweep skips it.
     pub fn is_finished(&self) -> bool {
         matches!(self, LogState::Closed(s) if s == "finished")
+    }
+}
+
+/// The `status` of the last `run` metadata record, through the summary's metadata index; `None`
+/// when the file has no summary (cut short) or no such record.
+fn last_run_status(file: &mut File) -> Option<String> {
+    let size = file.metadata().ok()?.len();
+    let mut reader =
+        SummaryReader::new_with_options(SummaryReaderOptions::default().with_file_size(size));
+    while let Some(event) = reader.next_event() {
+        match event.ok()? {
+            SummaryReadEvent::ReadRequest(n) => {
+                let read = file.read(reader.insert(n)).ok()?;
+                reader.notify_read(read);
+            }
+            SummaryReadEvent::SeekRequest(to) => {
+                let pos = file.seek(to).ok()?;
+                reader.notify_seeked(pos);
+            }
+        }
+    }
+    let summary = reader.finish()?;
+    let last = summary
+        .metadata_indexes
+        .iter()
+        .filter(|m| m.name == METADATA_RUN)
+        .max_by_key(|m| m.offset)?;
+    // The index points at the whole record: opcode, u64 length, body.
+    let mut buf = vec![0u8; usize::try_from(last.length).ok()?];
+    file.seek(SeekFrom::Start(last.offset)).ok()?;
+    file.read_exact(&mut buf).ok()?;
+    let body = buf.get(9..)?;
+    match mcap::parse_record(*buf.first()?, body).ok()? {
+        Record::Metadata(m) => m.metadata.get("status").cloned(),
+        _ => None,
     }
 }

@@ -216,3 +216,19 @@ fn concurrent_index_updates_lose_no_entry() {
     assert_eq!(Index::read(&dir).unwrap(), idx);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// The committed golden log is finished; cut in half it is cut short; absent it is missing.
+#[test]
+fn a_logs_state_comes_from_its_last_run_record() {
+    let golden = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/golden/golden.mcap");
+    assert_eq!(LogState::of(&golden), LogState::Closed("finished".into()));
+    assert!(LogState::of(&golden).is_finished());
+    let dir = std::env::temp_dir().join(format!("wavetank-logstate-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let bytes = std::fs::read(&golden).unwrap();
+    let cut = dir.join("cut.mcap");
+    std::fs::write(&cut, &bytes[..bytes.len() / 2]).unwrap();
+    assert_eq!(LogState::of(&cut), LogState::CutShort);
+    assert_eq!(LogState::of(&dir.join("none.mcap")), LogState::Missing);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
