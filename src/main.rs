@@ -20,6 +20,7 @@ fn main() -> ExitCode {
         Command::Run(args) => commands::run(args),
         Command::Bench(args) => commands::bench(args),
         Command::Resume(args) => commands::resume(args),
+        Command::Sweep(args) => commands::sweep(args),
     };
     match result {
         Ok(Ended::Ok) => ExitCode::SUCCESS,

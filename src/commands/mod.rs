@@ -5,6 +5,7 @@ mod bench;
 mod check;
 pub mod resume;
 mod run;
+mod sweep;
 
 use std::path::Path;
 
@@ -15,6 +16,7 @@ pub use bench::{bench, BenchResult};
 pub use check::check;
 pub use resume::resume;
 pub use run::run;
+pub use sweep::sweep;
 
 /// How a command that was not refused ended. Everything it had to say has been printed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

@@ -39,6 +39,17 @@ pub enum Command {
         #[arg(long, value_name = "T0:T1", value_parser = parse_window)]
         window: Option<(f64, f64)>,
     },
+    /// A sweep's table (one row per run against linear theory) and figures, from DIR/index.json.
+    Study {
+        /// The sweep's output directory (holding index.json and the logs).
+        dir: PathBuf,
+        /// Print one JSON object instead of the table.
+        #[arg(long)]
+        json: bool,
+        /// Write the SVG figures into this directory (created if missing).
+        #[arg(long, value_name = "DIR")]
+        plots: Option<PathBuf>,
+    },
     /// Compare two logs; exit 1 when they differ beyond tolerance.
     Diff {
         a: PathBuf,
@@ -154,6 +165,22 @@ mod tests {
 
     fn parse(args: &[&str]) -> Result<Cli, clap::Error> {
         Cli::try_parse_from(std::iter::once("wavetank-analyze").chain(args.iter().copied()))
+    }
+
+    #[test]
+    fn study_takes_a_directory_json_and_plots() {
+        match parse(&["study", "runs/stroke", "--json", "--plots", "figs"])
+            .unwrap()
+            .command
+        {
+            Command::Study { dir, json, plots } => {
+                assert_eq!(dir, PathBuf::from("runs/stroke"));
+                assert!(json);
+                assert_eq!(plots, Some(PathBuf::from("figs")));
+            }
+            c => panic!("parsed as {c:?}"),
+        }
+        assert!(parse(&["study"]).is_err());
     }
 
     #[test]

@@ -19,6 +19,7 @@ pub mod metric_diff;
 mod plots;
 mod reflection;
 pub mod report;
+pub mod study;
 
 /// What a command concluded, when it ran to the end.
 pub enum Outcome {
@@ -79,5 +80,6 @@ pub fn run(cli: cli::Cli) -> anyhow::Result<Outcome> {
             )
         }
         cli::Command::Export { format, log, dir } => export::run(format, &log, &dir),
+        cli::Command::Study { dir, json, plots } => study::run(&dir, json, plots.as_deref()),
     }
 }
