@@ -3,7 +3,7 @@
 
 use rayon::prelude::*;
 
-use crate::case::{Boundary, Case, KernelName, Viscosity};
+use crate::case::{Boundary, Case, IntegratorName, KernelName, PressureGradient, Viscosity};
 use crate::error::CaseError;
 use crate::geometry::{initial_particles, Tank, TankWalls};
 use crate::integrator::{Instability, Integrator, StabilityLimits, System};
@@ -14,11 +14,13 @@ use crate::physics::density_diffusion::DensityDiffusion;
 use crate::physics::eos::Tait;
 use crate::physics::kernel::{with_kernel, CubicSpline, Kernel, KernelChoice, WendlandC2};
 use crate::physics::kernel_correction::Moment;
+use crate::physics::momentum::PressureForm;
 use crate::physics::penalty::Penalty;
 use crate::physics::rates::{
-    correction_matrices, diffusion_gradients, fluid_rates, pack, Neighbour, Own, Rate, Terms,
-    WallTerm,
+    correction_matrices, diffusion_gradients, fluid_rates, near_surface, pack, support_sums,
+    Neighbour, Own, Rate, Support, Terms, WallTerm,
 };
+use crate::physics::shifting::{SupportSums, MAX_SHIFT};
 use crate::physics::viscosity::{ArtificialViscosity, LaminarViscosity, ViscousTerm};
 use crate::physics::wall_particles::WallParticles;
 use crate::surface::SurfaceProbe;
@@ -73,6 +75,14 @@ pub struct Simulation {
     /// The kernel moment matrices A_i the pair loop summed (empty without the correction).
     moments: Vec<Moment>,
     packed: Vec<Neighbour>,
+    pressure_form: PressureForm,
+    /// The support sums of the last shifting pass (empty without shifting and with the
+    /// symmetric pressure gradient).
+    support_sums: Vec<SupportSums>,
+    /// What the consistent pressure gradients read of those sums, by particle index.
+    support: Vec<Support>,
+    /// Whether each particle has a surface particle within its support (shifting only).
+    near_surface: Vec<bool>,
     integrator: Integrator,
     scratch: Vec<f64>,
     /// Flap power at the last evaluation, W per m.
@@ -189,6 +199,14 @@ impl Simulation {
             correction: Vec::new(),
             moments: Vec::new(),
             packed: Vec::new(),
+            pressure_form: match ph.pressure_gradient {
+                PressureGradient::Symmetric => PressureForm::Symmetric,
+                PressureGradient::PairAveraged => PressureForm::PairAveraged,
+                PressureGradient::Difference => PressureForm::Difference,
+            },
+            support_sums: Vec::new(),
+            support: Vec::new(),
+            near_surface: Vec::new(),
             integrator: Integrator::new(ph.integrator),
             scratch: Vec::new(),
             last_power: 0.0,
@@ -340,12 +358,22 @@ impl Simulation {
                 &k, grid, packed, p, walls, strength, out
             ));
         }
+        if self.needs_support() && self.support.len() != self.particles.len() {
+            let walls = self.wall_particles.as_ref().map(|(w, g)| (w, g));
+            support_pass(
+                self.kernel,
+                (&self.grid, &self.packed, &self.particles, walls),
+                self.case.resolution.dp,
+                (&mut self.support_sums, &mut self.support),
+            );
+        }
         let (grid, p, packed) = (&self.grid, &self.particles, &self.packed);
         let own = Own {
             p_over_rho2: &self.p_over_rho2,
             diffused: &self.diffused,
             gradient: &self.diffusion_gradient,
             correction: &self.correction,
+            support: &self.support,
         };
         with_kernel!(self.kernel, |kernel| {
             let terms = Terms {
@@ -354,6 +382,7 @@ impl Simulation {
                 diffusion,
                 wall,
                 gravity,
+                pressure: self.pressure_form,
             };
             fluid_rates(&terms, grid, packed, p, own, out, &mut self.moments)
         });
@@ -406,6 +435,9 @@ impl Simulation {
         if let Some(a) = &self.absorber {
             a.damp(&mut self.particles, dt);
         }
+        if self.needs_support() {
+            self.regularise(self.t + dt, dt);
+        }
         self.t += dt;
         self.step += 1;
         self.dt = dt;
@@ -424,6 +456,74 @@ impl Simulation {
         checked
     }
 
+    /// Whether a step needs the [`support_sums`] pass: for shifting, or for a consistent
+    /// pressure gradient.
+    fn needs_support(&self) -> bool {
+        self.case.physics.shifting > 0.0 || self.pressure_form != PressureForm::Symmetric
+    }
+
+    /// The support sums at the particles' current positions, and what the pressure gradient
+    /// reads of them. The grid and the packed fluid must be at those positions.
+    fn support_pass(&mut self) {
+        let walls = self.wall_particles.as_ref().map(|(w, g)| (w, g));
+        support_pass(
+            self.kernel,
+            (&self.grid, &self.packed, &self.particles, walls),
+            self.case.resolution.dp,
+            (&mut self.support_sums, &mut self.support),
+        );
+    }
+
+    /// After a step that ended at time t: the support pass, then the δ⁺-SPH shift of every
+    /// fluid particle with the first-order correction of its density and velocity (see
+    /// [`crate::physics::shifting`]). The leapfrog's last evaluation was at the step's end
+    /// positions, so its grid and packed fluid serve; the symplectic scheme's was at the
+    /// midpoint, and they are rebuilt.
+    fn regularise(&mut self, t: f64, dt: f64) {
+        if self.case.physics.integrator != IntegratorName::Leapfrog {
+            let flap = self.flap_state(t);
+            if let Some((w, wgrid)) = &mut self.wall_particles {
+                w.place_flap(flap);
+                wgrid.bin(&w.x, &w.y);
+            }
+            self.grid.bin(&self.particles.x, &self.particles.y);
+            pack(
+                &self.grid,
+                &self.particles,
+                &self.p_over_rho2,
+                &self.diffused,
+                &mut self.packed,
+            );
+        }
+        self.support_pass();
+        let strength = self.case.physics.shifting;
+        if strength <= 0.0 {
+            return;
+        }
+        // Sun et al.'s CFL·Ma·(2h)² with U = c0/10 (see the module).
+        let scale = strength * 4.0 * self.h * 0.1 * self.eos.c0 * dt;
+        let max_shift = MAX_SHIFT * self.h;
+        let (grid, packed, sums) = (&self.grid, &self.packed, &self.support_sums);
+        let (p, near) = (&self.particles, &mut self.near_surface);
+        with_kernel!(self.kernel, |k| near_surface(
+            &k, grid, packed, p, sums, near
+        ));
+        let p = &mut self.particles;
+        (&mut p.x, &mut p.y, &mut p.rho)
+            .into_par_iter()
+            .zip((&mut p.vx, &mut p.vy).into_par_iter())
+            .zip(sums.par_iter().zip(&self.near_surface))
+            .for_each(|(((x, y, rho), (vx, vy)), (s, &near))| {
+                let d = s.shift(scale, max_shift, near);
+                let (drho, dv) = s.corrections(d);
+                *x += d.0;
+                *y += d.1;
+                *rho += drho;
+                *vx += dv.0;
+                *vy += dv.1;
+            });
+    }
+
     /// Put the particles (and their current rates) in cell order.
     fn reorder(&mut self) {
         self.neighbours();
@@ -434,6 +534,10 @@ impl Simulation {
         if !self.correction.is_empty() {
             let b = order.iter().map(|&o| self.correction[o as usize]).collect();
             self.correction = b;
+        }
+        if !self.support.is_empty() {
+            let s = order.iter().map(|&o| self.support[o as usize]).collect();
+            self.support = s;
         }
         self.grid_current = false;
     }
@@ -447,6 +551,25 @@ impl Simulation {
     pub fn max_density_ratio(&self) -> f64 {
         self.particles.rho.iter().fold(0.0, |m: f64, &r| m.max(r)) / self.eos.rho0
     }
+}
+
+/// The [`support_sums`] of the fluid at its current positions (`grid` and `packed` at those
+/// positions, with the wall particles and their grid), and the [`Support`] read of them.
+fn support_pass(
+    kernel: KernelChoice,
+    (grid, packed, p, walls): (
+        &CellGrid,
+        &[Neighbour],
+        &Particles,
+        Option<(&WallParticles, &CellGrid)>,
+    ),
+    dp: f64,
+    (sums, support): (&mut Vec<SupportSums>, &mut Vec<Support>),
+) {
+    with_kernel!(kernel, |k| support_sums(
+        &k, grid, packed, p, walls, dp, sums
+    ));
+    sums.par_iter().map(Support::from).collect_into_vec(support);
 }
 
 /// The pair loop as the integrator's system: every evaluation it asks for advances the state,

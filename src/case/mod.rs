@@ -23,6 +23,6 @@ mod tests;
 pub use set::apply_set;
 pub use types::{
     Absorber, Beach, Boundary, Case, DensityDiffusion, DensityDiffusionKind, GaugeSpec,
-    IntegratorName, KernelName, Output, Physics, Resolution, SchemeName, Tank, Viscosity,
-    Wavemaker, WavemakerKind,
+    IntegratorName, KernelName, Output, Physics, PressureGradient, Resolution, SchemeName, Tank,
+    Viscosity, Wavemaker, WavemakerKind,
 };

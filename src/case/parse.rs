@@ -11,7 +11,7 @@ use serde_json::Value;
 use super::set::{apply_set, fill_preset_block};
 use super::types::{
     Boundary, Case, DensityDiffusion, GaugeSpec, IntegratorName, KernelName, Output, Physics,
-    Resolution, SchemeName, Tank, Viscosity, Wavemaker,
+    PressureGradient, Resolution, SchemeName, Tank, Viscosity, Wavemaker,
 };
 use super::validate::field;
 use crate::error::{CaseError, FieldError};
@@ -86,6 +86,8 @@ struct PhysicsOverrides {
     density_diffusion: Option<DensityDiffusion>,
     boundary: Option<Boundary>,
     kernel_correction: Option<f64>,
+    shifting: Option<f64>,
+    pressure_gradient: Option<PressureGradient>,
     integrator: Option<IntegratorName>,
     cfl: Option<f64>,
 }
@@ -108,11 +110,13 @@ impl CaseInput {
             density_diffusion,
             boundary,
             kernel_correction,
+            shifting,
+            pressure_gradient,
             integrator,
             cfl
         );
         // The preset's c0 follows the gravity actually used, unless c0 itself was given.
-        if self.scheme == SchemeName::Modern && o.sound_speed.is_none() {
+        if self.scheme != SchemeName::Paper && o.sound_speed.is_none() {
             p.sound_speed = Physics::modern_sound_speed(p.gravity, self.tank.water_depth);
         }
         let mut case = Case {

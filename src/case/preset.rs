@@ -4,7 +4,7 @@
 
 use super::types::{
     Boundary, DensityDiffusion, DensityDiffusionKind, IntegratorName, KernelName, Physics,
-    SchemeName, Viscosity,
+    PressureGradient, SchemeName, Viscosity,
 };
 use crate::theory::STANDARD_GRAVITY;
 
@@ -16,10 +16,11 @@ impl Physics {
         match scheme {
             SchemeName::Paper => paper(),
             SchemeName::Modern => modern(water_depth),
+            SchemeName::Consistent => consistent(water_depth),
         }
     }
 
-    /// The modern preset's c0 = 10 √(g h), to three digits: ten times the shallow-water wave
+    /// The modern and consistent presets' c0 = 10 √(g h), to three digits: ten times the shallow-water wave
     /// speed keeps density variations near 1 % for waves.
     pub fn modern_sound_speed(gravity: f64, water_depth: f64) -> f64 {
         round_sig(10.0 * (gravity * water_depth.max(0.0)).sqrt(), 3)
@@ -47,6 +48,8 @@ fn paper() -> Physics {
         },
         boundary: Boundary::Penalty { kp: 2e6, kd: 100.0 },
         kernel_correction: 0.0,
+        shifting: 0.0,
+        pressure_gradient: PressureGradient::Symmetric,
         integrator: IntegratorName::Leapfrog,
         cfl: 0.2,
     }
@@ -73,8 +76,20 @@ fn modern(water_depth: f64) -> Physics {
         },
         boundary: Boundary::Adami,
         kernel_correction: 0.0,
+        shifting: 0.0,
+        pressure_gradient: PressureGradient::Symmetric,
         integrator: IntegratorName::Leapfrog,
         cfl: 0.2,
+    }
+}
+
+/// `modern` with δ⁺-SPH shifting and a consistent pressure gradient (issue 13; the choice is
+/// measured in docs/validation-notes.md).
+fn consistent(water_depth: f64) -> Physics {
+    Physics {
+        shifting: 1.0,
+        pressure_gradient: PressureGradient::Difference,
+        ..modern(water_depth)
     }
 }
 

@@ -98,6 +98,8 @@ pub enum SchemeName {
     /// The accurate default: a case file without `scheme` runs it.
     #[default]
     Modern,
+    /// `modern` with δ⁺-SPH particle shifting and a consistent pressure gradient.
+    Consistent,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -177,6 +179,19 @@ pub enum Boundary {
     Mdbc,
 }
 
+/// The pressure gradient of the momentum equation (see `physics::momentum::PressureForm`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum PressureGradient {
+    /// Eq. (12) (with `kernel_correction`'s B_i when that is above 0).
+    #[default]
+    Symmetric,
+    /// Eq. (12) with inv((A_i + A_j)/2) between interior particles.
+    PairAveraged,
+    /// A_i⁻¹ Σ V_j (p_j − p_i) ∇W / ρ_i for interior particles, Eq. (12) elsewhere.
+    Difference,
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum IntegratorName {
@@ -209,6 +224,14 @@ pub struct Physics {
     /// read as 0.
     #[serde(default)]
     pub kernel_correction: f64,
+    /// Strength C ≥ 0 of the δ⁺-SPH particle shifting (1 is Sun et al. 2017's); 0 is off.
+    /// Absent in logs written before it existed: read as 0.
+    #[serde(default)]
+    pub shifting: f64,
+    /// The form of the pressure gradient. Absent in logs written before it existed: read as
+    /// `symmetric`.
+    #[serde(default)]
+    pub pressure_gradient: PressureGradient,
     pub integrator: IntegratorName,
     /// Courant number of the acoustic limit dt ≤ cfl · h' / (c0 + max|v|).
     pub cfl: f64,

@@ -76,6 +76,8 @@ const CFL_RANGE: (f64, f64) = (0.0, 1.0);
 /// Closed range of a blending strength (kernel correction s, density diffusion δ): 0 is off,
 /// 1 is the full term, and a value outside would extrapolate past the term it blends in.
 const STRENGTH_RANGE: (f64, f64) = (0.0, 1.0);
+/// Particle shifting strength C: 0 (off) up to four times Sun et al.'s value.
+const SHIFTING_RANGE: (f64, f64) = (0.0, 4.0);
 
 /// Closed range of the artificial viscosity's α and β. The presets take α of 0.01 and 0.03;
 /// at 10 the viscosity damps a wave within a period, so more is a typo.
@@ -328,6 +330,8 @@ impl Case {
             hi,
             true,
         )?;
+        let (lo, hi) = SHIFTING_RANGE;
+        in_range("physics.shifting", p.shifting, lo, hi, true)?;
         match p.viscosity {
             Viscosity::Artificial { alpha, beta, tau } => {
                 let (lo, hi) = ARTIFICIAL_VISCOSITY_RANGE;

@@ -12,5 +12,6 @@ pub mod kernel_correction;
 pub mod momentum;
 pub mod penalty;
 pub mod rates;
+pub mod shifting;
 pub mod viscosity;
 pub mod wall_particles;

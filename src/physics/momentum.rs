@@ -33,3 +33,131 @@ pub fn corrected_pressure_acceleration(
         c_i * a_i.1 + c_j * a_j.1 + c_v * grad.1,
     )
 }
+
+/// det A over the fluid neighbours alone at and above which a particle counts as interior for
+/// the pair-averaged and difference forms: 1 with a full support, about 0.5 at the surface, and
+/// below 1 next to a wall (whose particles are left out of that sum).
+pub const FULL_SUPPORT_DET: f64 = 0.9;
+
+/// Which pressure gradient the pair loop evaluates (`physics.pressure_gradient`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum PressureForm {
+    /// Eq. (12), with the per-particle correction B_i when `physics.kernel_correction` > 0.
+    Symmetric,
+    /// Eq. (12) with the pair's correction inv((A_i + A_j)/2) where both particles have a full
+    /// fluid support (GPUSPH's CCSPH; Schulze, Zago, Bilotta & Dalrymple 2025, arXiv
+    /// 2511.10064): pair forces stay equal and opposite.
+    PairAveraged,
+    /// −(1/ρ_i) A_i⁻¹ Σ_j V_j (p_j − p_i) ∇_i W_ij where particle i has a full fluid support
+    /// (DualSPHysics 5.x `NCPress`), Eq. (12) elsewhere: exact for a linear pressure, so the
+    /// hydrostatic part is balanced exactly on any arrangement; it conserves momentum only to
+    /// the discretisation error and has no ordering term, which shifting supplies.
+    Difference,
+}
+
+/// inv((A_i + A_j)/2) for moments (xx, xy, yy), or None where that mean is singular.
+#[inline]
+pub fn pair_correction(a_i: [f64; 3], a_j: [f64; 3]) -> Option<[f64; 3]> {
+    let m = [
+        0.5 * (a_i[0] + a_j[0]),
+        0.5 * (a_i[1] + a_j[1]),
+        0.5 * (a_i[2] + a_j[2]),
+    ];
+    let det = m[0] * m[2] - m[1] * m[1];
+    (det > 0.0).then(|| [m[2] / det, -m[1] / det, m[0] / det])
+}
+
+/// (m_j/ρ_j) (p_j − p_i)/ρ_i B_i ∇_i W_ij, the difference form's pair term; it is subtracted
+/// from Dq_i/Dt.
+#[inline]
+pub fn difference_pressure_acceleration(
+    vol_j: f64,
+    p: (f64, f64),
+    rho_i: f64,
+    b_i: [f64; 3],
+    grad: (f64, f64),
+) -> (f64, f64) {
+    let g = apply(b_i, grad);
+    let c = vol_j * (p.1 - p.0) / rho_i;
+    (c * g.0, c * g.1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::physics::kernel::{Kernel, WendlandC2};
+    use crate::physics::kernel_correction::Moment;
+
+    /// Neighbours of the origin on a jittered lattice of spacing dp (full support), with their
+    /// r_ij = r_i − r_j and kernel gradient factor.
+    fn support() -> (Vec<((f64, f64), f64)>, f64) {
+        let dp = 0.01;
+        let k = WendlandC2::new(1.5 * dp);
+        let mut seed = 99u64;
+        let mut next = || {
+            seed = seed
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        };
+        let mut out = Vec::new();
+        for i in -6i32..=6 {
+            for j in -6i32..=6 {
+                let (x, y) = (
+                    i as f64 * dp + 0.3 * dp * next(),
+                    j as f64 * dp + 0.3 * dp * next(),
+                );
+                let r = x.hypot(y);
+                if (i, j) != (0, 0) && r < k.support() {
+                    out.push(((-x, -y), k.grad_factor(r)));
+                }
+            }
+        }
+        (out, dp * dp)
+    }
+
+    #[test]
+    fn difference_form_is_exact_for_a_linear_pressure() {
+        let (near, vol) = support();
+        let mut m = Moment::default();
+        for &(rij, f) in &near {
+            m.add(vol, rij, f);
+        }
+        let b = m.inverse(0.25).unwrap();
+        let (rho, grad_p) = (1000.0, (120.0, -9810.0));
+        let pressure = |r: (f64, f64)| 5000.0 + grad_p.0 * r.0 + grad_p.1 * r.1;
+        let mut acc = (0.0, 0.0);
+        for &(rij, f) in &near {
+            let pj = pressure((-rij.0, -rij.1));
+            let a =
+                difference_pressure_acceleration(vol, (5000.0, pj), rho, b, (rij.0 * f, rij.1 * f));
+            acc.0 -= a.0;
+            acc.1 -= a.1;
+        }
+        let want = (-grad_p.0 / rho, -grad_p.1 / rho);
+        assert!(
+            (acc.0 - want.0).abs() < 1e-10 && (acc.1 - want.1).abs() < 1e-10,
+            "{acc:?}"
+        );
+    }
+
+    #[test]
+    fn pair_correction_is_symmetric_and_inverts_the_mean() {
+        let (a, b) = ([1.1, 0.05, 0.9], [0.95, -0.02, 1.05]);
+        let (ab, ba) = (
+            pair_correction(a, b).unwrap(),
+            pair_correction(b, a).unwrap(),
+        );
+        assert_eq!(ab, ba);
+        let m = [1.025, 0.015, 0.975];
+        let prod = [
+            m[0] * ab[0] + m[1] * ab[1],
+            m[0] * ab[1] + m[1] * ab[2],
+            m[1] * ab[1] + m[2] * ab[2],
+        ];
+        for (got, want) in prod.iter().zip([1.0, 0.0, 1.0]) {
+            assert!((got - want).abs() < 1e-12, "{prod:?}");
+        }
+        assert_eq!(pair_correction([1.0, 1.0, 1.0], [1.0, 1.0, 1.0]), None);
+    }
+}

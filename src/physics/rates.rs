@@ -7,8 +7,12 @@ use rayon::prelude::*;
 use super::continuity::continuity;
 use super::density_diffusion::{DensityDiffusion, GradientSums};
 use super::kernel_correction::{apply, Moment, IDENTITY};
-use super::momentum::{corrected_pressure_acceleration, pressure_coefficient};
+use super::momentum::{
+    corrected_pressure_acceleration, difference_pressure_acceleration, pair_correction,
+    pressure_coefficient, PressureForm, FULL_SUPPORT_DET,
+};
 use super::penalty::Penalty;
+use super::shifting::SupportSums;
 use super::viscosity::ViscousTerm;
 use crate::geometry::TankWalls;
 use crate::neighbours::CellGrid;
@@ -172,6 +176,94 @@ pub fn correction_matrices<K: Kernel>(
         .collect_into_vec(out);
 }
 
+/// The [`SupportSums`] of every fluid particle (see [`super::shifting`]), by particle index
+/// into `out`: one pass over the fluid and wall neighbours at the particles' current
+/// positions. `packed` must hold the fluid at those positions; its densities and velocities
+/// may be the integrator's prediction for them (they differ from the final ones by O(dt²)).
+pub fn support_sums<K: Kernel>(
+    kernel: &K,
+    grid: &CellGrid,
+    packed: &[Neighbour],
+    p: &Particles,
+    walls: Option<(&WallParticles, &CellGrid)>,
+    dp: f64,
+    out: &mut Vec<SupportSums>,
+) {
+    let support2 = kernel.support().powi(2);
+    let w0 = kernel.w(dp);
+    (0..p.len())
+        .into_par_iter()
+        .map(|i| {
+            let (xi, yi) = (p.x[i], p.y[i]);
+            let (rho_i, vxi, vyi) = (p.rho[i], p.vx[i], p.vy[i]);
+            let mut s = SupportSums::default();
+            for_each_fluid_neighbour(grid, packed, p, i, support2, |nj, rij, r2| {
+                let r = r2.sqrt();
+                let (f, vol) = (kernel.grad_factor(r), nj.mass / nj.rho);
+                s.add_geometry(vol, rij, f, kernel.w(r) / w0);
+                let du = (nj.vx - vxi, nj.vy - vyi);
+                s.add_fields(vol, rij, f, nj.rho - rho_i, du);
+            });
+            s.fluid_det = s.moment.det();
+            if let Some((w, wgrid)) = walls {
+                for_each_wall_neighbour(w, wgrid, (xi, yi), support2, |j, rij, r2| {
+                    let r = r2.sqrt();
+                    let vol = w.mass / w.rho[j];
+                    s.add_wall(vol, rij, kernel.grad_factor(r), kernel.w(r) / w0);
+                });
+            }
+            s
+        })
+        .collect_into_vec(out);
+}
+
+/// Whether each fluid particle has a surface particle ([`SupportSums::is_surface`]) among its
+/// fluid neighbours, by particle index into `out`.
+pub fn near_surface<K: Kernel>(
+    kernel: &K,
+    grid: &CellGrid,
+    packed: &[Neighbour],
+    p: &Particles,
+    sums: &[SupportSums],
+    out: &mut Vec<bool>,
+) {
+    let support2 = kernel.support().powi(2);
+    let surface: Vec<bool> = sums.par_iter().map(SupportSums::is_surface).collect();
+    (0..p.len())
+        .into_par_iter()
+        .map(|i| {
+            let mut near = false;
+            for_each_fluid_neighbour(grid, packed, p, i, support2, |nj, _, _| {
+                near |= surface[nj.index as usize];
+            });
+            near
+        })
+        .collect_into_vec(out);
+}
+
+/// What the consistent pressure gradients need of one particle, from its [`SupportSums`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Support {
+    /// A_i (xx, xy, yy), fluid and walls.
+    pub moment: [f64; 3],
+    /// A_i⁻¹ (or I where A_i is near singular).
+    pub inverse: [f64; 3],
+    /// The fluid alone fills the kernel (det A over the fluid ≥ [`FULL_SUPPORT_DET`]): away
+    /// from the surface and the walls.
+    pub interior: bool,
+}
+
+impl From<&SupportSums> for Support {
+    fn from(s: &SupportSums) -> Self {
+        let m = s.moment;
+        Support {
+            moment: [m.xx, m.xy, m.yy],
+            inverse: s.renormalisation(),
+            interior: s.fluid_det >= FULL_SUPPORT_DET,
+        }
+    }
+}
+
 /// The wall treatment the pair loop applies.
 #[derive(Clone, Copy)]
 pub enum WallTerm<'a> {
@@ -189,6 +281,7 @@ pub struct Terms<'a, K: Kernel> {
     pub diffusion: DensityDiffusion,
     pub wall: WallTerm<'a>,
     pub gravity: f64,
+    pub pressure: PressureForm,
 }
 
 /// The fluid particles' own data the pair loop needs besides their positions and velocities.
@@ -204,6 +297,9 @@ pub struct Own<'a> {
     pub gradient: &'a [(f64, f64)],
     /// B by particle index, or empty without kernel-gradient correction.
     pub correction: &'a [[f64; 3]],
+    /// The supports the pair-averaged and difference forms need, by particle index (empty for
+    /// the symmetric form).
+    pub support: &'a [Support],
 }
 
 /// Compute the rate of every fluid particle into `out`; `packed` is the fluid [`pack`]ed in
@@ -253,6 +349,7 @@ fn particle_rate<K: Kernel>(
     let grad_i = gradient.get(i).copied().unwrap_or_default();
     let corrected = !own.correction.is_empty();
     let b_i = own.correction.get(i).copied().unwrap_or(IDENTITY);
+    let p_i = p_over_rho2[i] * rho_i * rho_i;
     let mut r = Rate::default();
     let mut moment = Moment::default();
     let (mut visc_x, mut visc_y) = (0.0, 0.0);
@@ -282,7 +379,11 @@ fn particle_rate<K: Kernel>(
                 0.0
             }
         };
-        if corrected {
+        if terms.pressure != PressureForm::Symmetric {
+            let a = consistent_pressure(terms.pressure, own, i, nj, (p_i, rho_i), pi_ij, grad);
+            r.ax -= a.0;
+            r.ay -= a.1;
+        } else if corrected {
             moment.add(m_j / rho_j, rij, f);
             let b = (b_i, own.correction[nj.index as usize]);
             let por2 = (p_over_rho2[i], nj.p_over_rho2);
@@ -309,6 +410,44 @@ fn particle_rate<K: Kernel>(
         }
     }
     (r, moment)
+}
+
+/// The pressure (and artificial viscosity) term of neighbour j in the pair-averaged or the
+/// difference form (see [`PressureForm`]), subtracted from Dq_i/Dt; Eq. (12) where the form's
+/// support condition fails.
+#[inline]
+fn consistent_pressure(
+    form: PressureForm,
+    own: Own,
+    i: usize,
+    nj: &Neighbour,
+    (p_i, rho_i): (f64, f64),
+    pi_ij: f64,
+    grad: (f64, f64),
+) -> (f64, f64) {
+    let (m_j, rho_j) = (nj.mass, nj.rho);
+    let s_i = &own.support[i];
+    let viscous = (m_j * pi_ij * grad.0, m_j * pi_ij * grad.1);
+    let pressure = match form {
+        PressureForm::PairAveraged => {
+            let s_j = &own.support[nj.index as usize];
+            let b = (s_i.interior && s_j.interior)
+                .then(|| pair_correction(s_i.moment, s_j.moment))
+                .flatten();
+            let c = pressure_coefficient(m_j, own.p_over_rho2[i], nj.p_over_rho2, 0.0);
+            let g = b.map_or(grad, |b| apply(b, grad));
+            (c * g.0, c * g.1)
+        }
+        PressureForm::Difference if s_i.interior => {
+            let p_j = nj.p_over_rho2 * rho_j * rho_j;
+            difference_pressure_acceleration(m_j / rho_j, (p_i, p_j), rho_i, s_i.inverse, grad)
+        }
+        _ => {
+            let c = pressure_coefficient(m_j, own.p_over_rho2[i], nj.p_over_rho2, 0.0);
+            (c * grad.0, c * grad.1)
+        }
+    };
+    (pressure.0 + viscous.0, pressure.1 + viscous.1)
 }
 
 /// Continuity and pressure against the wall particles near fluid particle i (free slip: no
