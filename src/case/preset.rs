@@ -83,12 +83,14 @@ fn modern(water_depth: f64) -> Physics {
     }
 }
 
-/// `modern` with δ⁺-SPH shifting and a consistent pressure gradient (issue 13; the choice is
-/// measured in docs/validation-notes.md).
+/// `modern` with δ⁺-SPH shifting at a quarter of Sun et al.'s strength and the pair-averaged
+/// consistent pressure gradient (issue 13): of the variants screened at 2·dp it is the one the
+/// wave case was run with; on the tank at rest every shifting variant measured worse than
+/// `modern` (docs/validation-notes.md), so this preset is not the default.
 fn consistent(water_depth: f64) -> Physics {
     Physics {
-        shifting: 1.0,
-        pressure_gradient: PressureGradient::Difference,
+        shifting: 0.25,
+        pressure_gradient: PressureGradient::PairAveraged,
         ..modern(water_depth)
     }
 }
