@@ -40,6 +40,11 @@ fn serde_paths_name_nested_fields() {
     let (f, m) = refused(|c| c["physics"]["kernel_correction"] = json!(1.5));
     assert_eq!(f, "physics.kernel_correction");
     assert!(m.contains("[0, 1]"), "{m}");
+    let (f, m) = refused(|c| c["physics"]["shifting"] = json!(-0.5));
+    assert_eq!(f, "physics.shifting");
+    assert!(m.contains("[0, 4]"), "{m}");
+    let (f, _) = refused(|c| c["physics"]["pressure_gradient"] = json!("corrected"));
+    assert_eq!(f, "physics.pressure_gradient");
     let (f, _) = refused(|c| c["scheme"] = json!(1));
     assert_eq!(f, "scheme");
 }
@@ -258,7 +263,7 @@ fn bad_set_expressions() {
 
 #[test]
 fn resolved_case_round_trips() {
-    for scheme in ["paper", "modern"] {
+    for scheme in ["paper", "modern", "consistent"] {
         let case = Case::from_json_with_sets(
             include_str!("../../cases/quickstart.json"),
             &[format!("scheme={scheme}")],
