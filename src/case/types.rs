@@ -220,8 +220,9 @@ pub struct Physics {
     pub density_diffusion: DensityDiffusion,
     pub boundary: Boundary,
     /// Strength s ∈ [0, 1] of the kernel gradient correction of the pressure term (Bonet &
-    /// Lok 1999), B = I + s (A⁻¹ − I); 0 is off. Absent in logs written before it existed:
-    /// read as 0.
+    /// Lok 1999), B = I + s (A⁻¹ − I); 0 is off. It applies to the `symmetric` pressure
+    /// gradient only (the other forms carry their own correction). Absent in logs written
+    /// before it existed: read as 0.
     #[serde(default)]
     pub kernel_correction: f64,
     /// Strength C ≥ 0 of the δ⁺-SPH particle shifting (1 is Sun et al. 2017's); 0 is off.

@@ -18,7 +18,7 @@
 //! 0.024 √(g h) after 5 s (against 0.0035 uncorrected, and a target of 0.01). The
 //! `physics.kernel_correction` strength s mixes B = I + s (A⁻¹ − I): s = 0.75 keeps the tank at
 //! rest at 0.0076 √(g h) and loses 2.48 % of the height per wavelength (s = 0.5: 0.0032 √(g h)
-//! and 2.62 %). It is off in both presets: at kh = 0.5 (Ursell number 25) s = 0.75 raises the
+//! and 2.62 %). It is off in every preset: at kh = 0.5 (Ursell number 25) s = 0.75 raises the
 //! first gauge's height from +3.5 % to +6.9 % of Eq. (15) (docs/validation.md).
 //!
 //! The pair loop sums A_i as it goes, and the next evaluation uses it: B is one step old, when

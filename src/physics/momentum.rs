@@ -2,7 +2,7 @@
 //! Dq_i/Dt = −Σ_j m_j (p_i/ρ_i² + p_j/ρ_j² + Π_ij) ∇_i W_ij + g.
 //! The symmetric form conserves linear momentum exactly and pairs with Eq. (11) to conserve
 //! energy with the EOS's elastic energy. With kernel gradient correction
-//! (`physics.kernel_correction` > 0, off in both presets; [`super::kernel_correction`]) the pair
+//! (`physics.kernel_correction` > 0, off in every preset; [`super::kernel_correction`]) the pair
 //! loop uses −Σ_j m_j (p_i/ρ_i² B_i + p_j/ρ_j² B_j + Π_ij) ∇_i W_ij, whose pair forces are still
 //! equal and opposite (momentum is conserved), while energy is conserved only to the
 //! discretisation error.
@@ -88,10 +88,13 @@ mod tests {
     use crate::physics::kernel::{Kernel, WendlandC2};
     use crate::physics::kernel_correction::Moment;
 
-    /// Neighbours of the origin on a jittered lattice of spacing dp (full support), with their
+    /// Spacing of the test lattice; each neighbour's volume is DP².
+    const DP: f64 = 0.01;
+
+    /// Neighbours of the origin on a jittered lattice of spacing DP (full support), with their
     /// r_ij = r_i − r_j and kernel gradient factor.
-    fn support() -> (Vec<((f64, f64), f64)>, f64) {
-        let dp = 0.01;
+    fn support() -> Vec<((f64, f64), f64)> {
+        let dp = DP;
         let k = WendlandC2::new(1.5 * dp);
         let mut seed = 99u64;
         let mut next = || {
@@ -113,12 +116,12 @@ mod tests {
                 }
             }
         }
-        (out, dp * dp)
+        out
     }
 
     #[test]
     fn difference_form_is_exact_for_a_linear_pressure() {
-        let (near, vol) = support();
+        let (near, vol) = (support(), DP * DP);
         let mut m = Moment::default();
         for &(rij, f) in &near {
             m.add(vol, rij, f);

@@ -204,7 +204,7 @@ pub fn support_sums<K: Kernel>(
                 let du = (nj.vx - vxi, nj.vy - vyi);
                 s.add_fields(vol, rij, f, nj.rho - rho_i, du);
             });
-            s.fluid_det = s.moment.det();
+            s.fluid_moment = s.moment;
             if let Some((w, wgrid)) = walls {
                 for_each_wall_neighbour(w, wgrid, (xi, yi), support2, |j, rij, r2| {
                     let r = r2.sqrt();
@@ -259,7 +259,7 @@ impl From<&SupportSums> for Support {
         Support {
             moment: [m.xx, m.xy, m.yy],
             inverse: s.renormalisation(),
-            interior: s.fluid_det >= FULL_SUPPORT_DET,
+            interior: s.fluid_moment.det() >= FULL_SUPPORT_DET,
         }
     }
 }

@@ -62,8 +62,8 @@ const MIN_DET: f64 = 0.25;
 pub struct SupportSums {
     /// A_i over fluid and wall neighbours.
     pub moment: Moment,
-    /// det A_i over the fluid neighbours only: below 1 next to a wall as well as at the surface.
-    pub fluid_det: f64,
+    /// A_i over the fluid neighbours only: det below 1 next to a wall as well as at the surface.
+    pub fluid_moment: Moment,
     /// Σ_j V_j ∇_i W_ij.
     pub grad_sum: (f64, f64),
     /// Σ_j [1 + R (W_ij/W(dp))ⁿ] ∇_i W_ij V_j.
@@ -169,9 +169,14 @@ impl SupportSums {
         d
     }
 
-    /// The first-order changes δr·∇ρ and δr·∇u of a particle shifted by `d`.
+    /// The first-order changes δr·∇ρ and δr·∇u of a particle shifted by `d`. The field sums
+    /// run over the fluid alone, so they are renormalised by the fluid's own A: exact for
+    /// linear fields however one-sided the fluid support is (next to a wall).
     pub fn corrections(&self, d: (f64, f64)) -> (f64, (f64, f64)) {
-        let b = self.renormalisation();
+        let b = self
+            .fluid_moment
+            .inverse(MIN_DET)
+            .unwrap_or(super::kernel_correction::IDENTITY);
         let dot = |g: (f64, f64)| {
             let g = apply(b, g);
             d.0 * g.0 + d.1 * g.1
@@ -215,6 +220,7 @@ mod tests {
                 s.add_fields(vol, rij, f, rho(x, y) - rho(xi, yi), du);
             }
         }
+        s.fluid_moment = s.moment;
         s
     }
 
