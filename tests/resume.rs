@@ -546,3 +546,33 @@ fn relabel(from: &Path, to: &Path, keys: &[(&str, &str)]) {
     let end_t = log.last_metadata("run").unwrap()["end_t"].parse().unwrap();
     w.finish(RunStatus::Finished, end_t).unwrap();
 }
+
+/// A run with δ⁺ shifting hands state on between steps that checkpoints do not hold: resume
+/// says so and writes nothing rather than continue inexactly.
+#[test]
+fn resume_refuses_a_shifted_run_it_cannot_continue_exactly() {
+    let _lock = serial();
+    let dir = fresh_dir("resume_shifting");
+    let mut c = tiny_case("resume_shifting");
+    c["duration"] = 0.2.into();
+    c["scheme"] = "consistent".into();
+    c["output"]["checkpoint_interval"] = INTERVAL.into();
+    let case = write_case(&dir, &c);
+    let log = dir.join("shifted.mcap");
+    common::run_solver(&case, &log, None);
+    let before = hash(&log);
+    let out = dir.join("never.mcap");
+    let stderr = resume(
+        &[
+            log.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--duration",
+            "0.3",
+        ],
+        2,
+    );
+    assert!(stderr.contains("physics.shifting"), "{stderr}");
+    assert!(!out.exists());
+    assert!(hash(&log) == before);
+}

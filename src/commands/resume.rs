@@ -64,6 +64,9 @@ fn inspect(path: &Path, log: &StoredLog) -> Result<Resumable, String> {
     if let Some(why) = resolves_differently(&case_json) {
         mismatches.push(why);
     }
+    if let Some(why) = not_held_by_checkpoints(&case_json) {
+        mismatches.push(why);
+    }
     let (checkpoint_index, message) = log
         .messages
         .iter()
@@ -83,6 +86,24 @@ fn inspect(path: &Path, log: &StoredLog) -> Result<Resumable, String> {
         checkpoint,
         checkpoint_index,
         mismatches,
+    })
+}
+
+/// Why a checkpoint of this case cannot be continued exactly, if it cannot: δ⁺ shifting and
+/// the consistent pressure gradients hand the support sums of one step's end (taken before
+/// the shift) on to the next evaluation, and a checkpoint does not hold them yet, so the
+/// continuation would recompute them at the shifted positions and drift from the straight run.
+fn not_held_by_checkpoints(case_json: &str) -> Option<String> {
+    let case: serde_json::Value = serde_json::from_str(case_json).ok()?;
+    let physics = &case["physics"];
+    let shifting = physics["shifting"].as_f64().unwrap_or(0.0);
+    let gradient = physics["pressure_gradient"].as_str().unwrap_or("symmetric");
+    (shifting > 0.0 || gradient != "symmetric").then(|| {
+        format!(
+            "physics.shifting = {shifting} / physics.pressure_gradient = {gradient}: checkpoints \
+             do not hold the support sums these hand on between steps, so the continuation \
+             would not be exact"
+        )
     })
 }
 
