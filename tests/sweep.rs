@@ -1,6 +1,8 @@
 //! `wavetank sweep` end to end on the tiny tank: a failed run does not stop the sweep, a
 //! re-run skips finished logs, `--task i` runs exactly case i, and SIGINT to the sweep leaves
-//! every log finished and the index naming each, after which a re-run completes the rest.
+//! every log finished and the index naming each, after which a re-run completes the rest; a
+//! run SIGKILLed after a checkpoint is resumed by the re-run, into a log whose channel data are
+//! those of the same run done straight, and the sweep's runs are in its directory's catalogue.
 
 mod common;
 
@@ -278,4 +280,148 @@ fn sigint_leaves_every_log_finished_and_a_rerun_completes_the_rest() {
     for (l, t) in finished_before {
         assert_eq!(mtime(&l), t, "{} was run again", l.display());
     }
+}
+
+/// The checkpoint times in a (possibly still running) log, up to its last flush.
+fn checkpoint_times(log: &Path) -> Vec<f64> {
+    let Ok(stored) = wavetank::log::reader::read_stored(log) else {
+        return Vec::new();
+    };
+    stored
+        .messages
+        .iter()
+        .filter(|m| m.topic == wavetank::messages::TOPIC_CHECKPOINT)
+        .map(|m| {
+            serde_json::from_slice::<wavetank::messages::Checkpoint>(&m.data)
+                .unwrap()
+                .t
+        })
+        .collect()
+}
+
+/// The pids of the children of `pid` (Linux: /proc/PID/task/PID/children).
+fn children(pid: u32) -> Vec<u32> {
+    std::fs::read_to_string(format!("/proc/{pid}/task/{pid}/children"))
+        .unwrap_or_default()
+        .split_whitespace()
+        .filter_map(|p| p.parse().ok())
+        .collect()
+}
+
+#[test]
+fn a_killed_run_is_resumed_by_the_rerun_and_the_sweep_catalogues_its_runs() {
+    let dir = fresh_dir("sweep-kill-resume");
+    let mut base = tiny_case("tiny");
+    base["duration"] = json!(0.6);
+    base["output"]["checkpoint_interval"] = json!(0.1);
+    write_case(&dir, &base);
+    let file = dir.join("kr.json");
+    std::fs::write(
+        &file,
+        json!({"name": "kr", "base": "tiny.json", "list": [{"wavemaker.amplitude": 0.008}]})
+            .to_string(),
+    )
+    .unwrap();
+    let out = dir.join("out");
+    let mut sweep_child = Command::new(solver_bin())
+        .arg("sweep")
+        .arg(&file)
+        .arg("--out-dir")
+        .arg(&out)
+        .args(["--threads", "1"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Once the run's log holds a checkpoint at or beyond T/2, SIGKILL the run (not the sweep).
+    let t0 = Instant::now();
+    let log = loop {
+        let log = std::fs::read_dir(&out).ok().and_then(|d| {
+            d.filter_map(|e| e.ok().map(|e| e.path()))
+                .find(|p| p.extension().is_some_and(|x| x == "mcap"))
+        });
+        if let Some(log) = log.filter(|l| checkpoint_times(l).iter().any(|&t| t >= 0.3 - 1e-12)) {
+            break log;
+        }
+        assert!(
+            sweep_child.try_wait().unwrap().is_none(),
+            "the sweep ended first"
+        );
+        assert!(
+            t0.elapsed() < Duration::from_secs(300),
+            "no checkpoint in 300 s"
+        );
+        std::thread::sleep(Duration::from_millis(10));
+    };
+    let run = children(sweep_child.id());
+    assert_eq!(run.len(), 1, "one run at a time: {run:?}");
+    // SAFETY: kill(2) on the sweep's child, which the sweep has not reaped yet.
+    unsafe { libc::kill(run[0] as libc::pid_t, libc::SIGKILL) };
+    let o = sweep_child.wait_with_output().unwrap();
+    eprintln!("{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(o.status.code(), Some(1), "the run did not finish");
+    assert_eq!(statuses(&index(&out)), ["killed"]);
+    let last = *checkpoint_times(&log).last().unwrap();
+    assert!(
+        (0.3 - 1e-12..0.6).contains(&last),
+        "last checkpoint at {last} s"
+    );
+
+    // Again: the run is continued from its last checkpoint, not started over.
+    let o = sweep(&file, &out, &["--threads", "1"]);
+    assert!(o.status.success());
+    let stem = log.file_stem().unwrap().to_str().unwrap().to_string();
+    let previous = format!("{stem}.previous.mcap");
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        stderr.contains(&format!("resuming {previous} from t = {last} s")),
+        "{stderr}"
+    );
+    let idx = index(&out);
+    let entry = &idx["runs"][0];
+    assert_eq!(entry["status"], "finished", "{entry}");
+    assert_eq!(entry["resumed_from"], previous.as_str(), "{entry}");
+    assert_eq!(entry["resumed_at_t"].as_f64(), Some(last), "{entry}");
+    assert_eq!(log_status(&log).as_deref(), Some("finished"));
+
+    // The same run done straight, from the case file the sweep wrote: identical channel data.
+    let straight = dir.join("straight.mcap");
+    let case_file = out.join(format!("{stem}.case.json"));
+    common::run_solver(&case_file, &straight, Some(1));
+    let Some(analyzer) = common::analyzer_bin() else {
+        common::skip("wavetank-analyze is not built: the zero-tolerance diff and the catalogue");
+        return;
+    };
+    let diff = Command::new(&analyzer)
+        .arg("diff")
+        .args([&straight, &log])
+        .args(["--rtol", "0", "--atol", "0"])
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&diff.stdout);
+    assert_eq!(diff.status.code(), Some(0), "{text}");
+    assert!(text.contains("identical: yes"), "{text}");
+
+    // The sweep catalogued its directory (the database is there before anyone queries), and
+    // `query` lists the run's log, finished.
+    assert!(stderr.contains("sweep: catalogue "), "{stderr}");
+    assert!(out.join(".wavetank-catalogue.sqlite").is_file());
+    let q = Command::new(&analyzer)
+        .arg("query")
+        .arg(&out)
+        .args(["--json", "--columns", "path,status"])
+        .output()
+        .unwrap();
+    assert_eq!(
+        q.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&q.stderr)
+    );
+    let rows: Vec<Value> = serde_json::from_slice(&q.stdout).unwrap();
+    let row = rows
+        .iter()
+        .find(|r| r["path"] == log.file_name().unwrap().to_str().unwrap())
+        .unwrap_or_else(|| panic!("{} is not in {rows:?}", log.display()));
+    assert_eq!(row["status"], "finished");
 }

@@ -3,7 +3,8 @@
 //! into a log whose name is fixed by its override set; `DIR/index.json` says how each ended.
 //!
 //! A run whose log is finished is skipped, so a sweep re-run after a kill or Ctrl-C does only
-//! what is missing. SIGINT/SIGTERM are forwarded to the running children, which finish their
+//! what is missing; a run cut short or interrupted is continued from its last checkpoint with
+//! `wavetank resume` when it can be continued exactly, and started again otherwise. SIGINT/SIGTERM are forwarded to the running children, which finish their
 //! logs as interrupted; the sweep waits for them, records them, and exits 130/143.
 
 use std::fs::File;
@@ -98,11 +99,15 @@ pub fn sweep(args: &SweepArgs) -> Result<Ended, Refused> {
             let Some(i) = queue.next() else { break };
             let run = &sweep.runs[i];
             match start(&exe, &dir, run, threads) {
-                Ok(child) => {
+                Ok(Started { child, resumed }) => {
+                    if let Some((from, t)) = &resumed {
+                        eprintln!("run {i} ({}): resuming {from} from t = {t} s", run.label());
+                    }
                     Index::update(&dir, &sweep, |idx| {
                         let e = &mut idx.runs[i];
                         (e.status, e.exit_code, e.reason, e.wall_seconds) =
                             (RunStatus::Running, None, None, None);
+                        (e.resumed_from, e.resumed_at_t) = resumed.unzip();
                     })
                     .map_err(index_error)?;
                     running.push(Running {
@@ -163,6 +168,7 @@ pub fn sweep(args: &SweepArgs) -> Result<Ended, Refused> {
     }
 
     let index = Index::update(&dir, &sweep, |_| {}).map_err(index_error)?;
+    catalogue(&exe, &dir);
     let done = selected
         .iter()
         .filter(|&&i| index.runs[i].status == RunStatus::Finished)
@@ -189,6 +195,49 @@ struct Running {
     index: usize,
     child: Child,
     started: Instant,
+}
+
+/// Add the sweep's logs to the catalogue of its directory (issue 15) with
+/// `wavetank-analyze catalogue DIR`, the analyzer installed beside this executable: the solver
+/// cannot link the analyzer (which depends on it), and a separate process keeps a catalogue
+/// error from failing runs that finished. Indexing is incremental, so this costs little for
+/// the logs already in it. An analyzer that is missing or fails is said on stderr only.
+fn catalogue(exe: &Path, dir: &Path) {
+    let analyzer = exe.with_file_name(format!("wavetank-analyze{}", std::env::consts::EXE_SUFFIX));
+    if !analyzer.is_file() {
+        eprintln!(
+            "sweep: not catalogued: no {} beside this program (run `wavetank-analyze catalogue {}` later)",
+            analyzer.display(),
+            dir.display()
+        );
+        return;
+    }
+    match Command::new(&analyzer)
+        .arg("catalogue")
+        .arg(dir)
+        .stdin(Stdio::null())
+        .output()
+    {
+        Ok(o) if o.status.success() => {
+            let said = String::from_utf8_lossy(&o.stdout);
+            let said = said.trim();
+            eprintln!(
+                "sweep: catalogue {}",
+                if said.is_empty() { "updated" } else { said }
+            );
+        }
+        Ok(o) => eprintln!(
+            "sweep: not catalogued: {} catalogue {} exited {:?}: {}",
+            analyzer.display(),
+            dir.display(),
+            o.status.code(),
+            String::from_utf8_lossy(&o.stderr).trim()
+        ),
+        Err(e) => eprintln!(
+            "sweep: not catalogued: cannot start {}: {e}",
+            analyzer.display()
+        ),
+    }
 }
 
 /// `--jobs` × `--threads` fills the cores unless both are given; never more jobs than runs.
@@ -233,19 +282,35 @@ fn make_out_dir(dir: &Path) -> Result<(), Refused> {
         .map_err(|e| Refused::BadInput(format!("--out-dir: cannot create {}: {e}", dir.display())))
 }
 
-/// Start one run: its resolved case beside its log, then `wavetank run` with the log's fixed
-/// name, stderr into `<stem>.stderr.txt`.
-fn start(exe: &Path, dir: &Path, run: &SweepRun, threads: usize) -> std::io::Result<Child> {
+/// How a run was started.
+struct Started {
+    child: Child,
+    /// The set-aside log and the checkpoint time it is continued from, when resumed.
+    resumed: Option<(String, f64)>,
+}
+
+/// Start one run: its resolved case beside its log, stderr into `<stem>.stderr.txt`, and
+/// either `wavetank resume` of its cut-short log (see [`continuable`]) or `wavetank run`, with
+/// the log's fixed name either way.
+fn start(exe: &Path, dir: &Path, run: &SweepRun, threads: usize) -> std::io::Result<Started> {
     let case_file = dir.join(format!("{}.case.json", run.stem));
     std::fs::write(&case_file, serde_json::to_string_pretty(&run.case)?)?;
     let log = dir.join(run.log_name());
-    if !matches!(LogState::of(&log), LogState::Missing) {
-        set_aside(dir, run, &log)?;
+    let state = LogState::of(&log);
+    let resume_at = continuable(&state, &log, run);
+    let previous = dir.join(format!("{}.previous.mcap", run.stem));
+    if !matches!(state, LogState::Missing) {
+        // Kept rather than deleted (replacing an older one); never resumed in place, since
+        // `wavetank resume` only reads the old file.
+        std::fs::rename(&log, &previous)?;
     }
     let stderr = File::create(stderr_file(dir, run))?;
-    Command::new(exe)
-        .arg("run")
-        .arg(&case_file)
+    let mut cmd = Command::new(exe);
+    match resume_at {
+        Some(_) => cmd.arg("resume").arg(&previous),
+        None => cmd.arg("run").arg(&case_file),
+    };
+    let child = cmd
         .arg("--out")
         .arg(&log)
         .arg("--threads")
@@ -254,15 +319,32 @@ fn start(exe: &Path, dir: &Path, run: &SweepRun, threads: usize) -> std::io::Res
         .stdin(Stdio::null())
         .stdout(Stdio::null())
         .stderr(stderr)
-        .spawn()
+        .spawn()?;
+    let resumed = resume_at.map(|t| (format!("{}.previous.mcap", run.stem), t));
+    Ok(Started { child, resumed })
 }
 
-/// A log that exists but is not finished (interrupted, failed, cut short) is run again from
-/// the start; the old one is kept as `<stem>.previous.mcap` (replacing an older one) rather
-/// than deleted. This is where a run with a `/checkpoint` would continue with
-/// `wavetank resume` instead, once that command exists.
-fn set_aside(dir: &Path, run: &SweepRun, log: &Path) -> std::io::Result<()> {
-    std::fs::rename(log, dir.join(format!("{}.previous.mcap", run.stem)))
+/// The checkpoint time from which a not-finished log is continued, or `None` to start again.
+///
+/// Only a log cut short (killed, out of its allocation) or interrupted (SIGINT/SIGTERM) is
+/// continued: its last checkpoint is a state of a run that was going well. A failed log is
+/// started again, not continued: its last checkpoint is the state written at the failed stop
+/// (DESIGN.md §3), and since runs are deterministic, continuing from any earlier one reaches the
+/// same failure the same way; only a fresh run (after a fix of the case or the disk) can end
+/// otherwise. The log must also hold a complete checkpoint this program continues exactly
+/// (`resumable`: same version and revision, the case resolving alike) of this very run's case
+/// and before its end; anything less is started again, as a sweep never mixes programs.
+fn continuable(state: &LogState, log: &Path, run: &SweepRun) -> Option<f64> {
+    match state {
+        LogState::CutShort => {}
+        LogState::Closed(s) if s == "interrupted" => {}
+        _ => return None,
+    }
+    let found = super::resume::resumable(log).ok()?;
+    let same_case = serde_json::from_str::<serde_json::Value>(&found.case_json).ok()
+        == serde_json::from_str::<serde_json::Value>(&run.case.to_json_pretty()).ok();
+    let before_end = found.checkpoint.t < run.case.duration - 1e-12;
+    (found.mismatches.is_empty() && same_case && before_end).then_some(found.checkpoint.t)
 }
 
 fn stderr_file(dir: &Path, run: &SweepRun) -> PathBuf {

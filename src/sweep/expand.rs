@@ -14,6 +14,15 @@ use crate::case::Case;
 /// the two apart.
 const SWEEP_KEYS: [&str; 5] = ["name", "description", "base", "grid", "list"];
 
+/// Checkpoints per run that a sweep asks for when its base case sets no
+/// `output.checkpoint_interval`, so that a run cut short (killed, out of its allocation) is
+/// resumed by the next `wavetank sweep` rather than started again. Ten bound the lost work to a
+/// tenth of a run and cost little room: a checkpoint is ~64 B per particle after zstd, so ten
+/// add ~640 B per particle to a run's log (a 100 000-particle run: ~64 MB). A sweep that
+/// wants another interval (or to measure without them) sets `output.checkpoint_interval` in
+/// its base case or its grid; checkpoints do not change any other channel.
+pub const CHECKPOINTS_PER_RUN: f64 = 10.0;
+
 /// Why a sweep file cannot be used; the message names the file, then the key (and the run).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{file}: {message}")]
@@ -153,8 +162,11 @@ impl Sweep {
                 .iter()
                 .map(|(k, v)| format!("{k}={}", serde_json::to_string(v).unwrap_or_default()))
                 .collect();
-            let case = Case::from_json_with_sets(&base.to_string(), &set_exprs)
+            let mut case = Case::from_json_with_sets(&base.to_string(), &set_exprs)
                 .map_err(|e| err(format!("run {index} ({}): {e}", set_exprs.join(", "))))?;
+            if case.output.checkpoint_interval.is_none() {
+                case.output.checkpoint_interval = Some(case.duration / CHECKPOINTS_PER_RUN);
+            }
             let stem = format!("{name}-{index}-{}", short_hash(&base, &set_exprs));
             runs.push(SweepRun {
                 index,

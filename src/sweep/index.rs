@@ -66,6 +66,13 @@ pub struct Entry {
     pub reason: Option<String>,
     /// Wall seconds of the run's process.
     pub wall_seconds: Option<f64>,
+    /// When the run was continued with `wavetank resume` from a cut-short or interrupted log
+    /// (kept as `<stem>.previous.mcap`) rather than started again: that log's file name.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resumed_from: Option<String>,
+    /// The simulated time, s, of the checkpoint it was resumed from.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resumed_at_t: Option<f64>,
 }
 
 /// The whole index.
@@ -115,6 +122,8 @@ impl Index {
                     exit_code: None,
                     reason: None,
                     wall_seconds: None,
+                    resumed_from: None,
+                    resumed_at_t: None,
                 }
             })
             .collect();

@@ -232,3 +232,22 @@ fn a_logs_state_comes_from_its_last_run_record() {
     assert_eq!(LogState::of(&dir.join("none.mcap")), LogState::Missing);
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// A base case without checkpoints gets CHECKPOINTS_PER_RUN of them per run (so a cut-short
+/// run can be resumed); one that sets its own interval keeps it.
+#[test]
+fn sweep_runs_carry_checkpoints() {
+    let s = expand(json!({"name": "c", "base": tiny(),
+        "grid": {"duration": [1.0, 2.0]}}))
+    .unwrap();
+    let intervals: Vec<Option<f64>> = s
+        .runs
+        .iter()
+        .map(|r| r.case.output.checkpoint_interval)
+        .collect();
+    assert_eq!(intervals, [Some(0.1), Some(0.2)]);
+    let mut base = tiny();
+    base["output"]["checkpoint_interval"] = json!(0.25);
+    let s = expand(json!({"name": "c", "base": base, "grid": {"duration": [1.0]}})).unwrap();
+    assert_eq!(s.runs[0].case.output.checkpoint_interval, Some(0.25));
+}
