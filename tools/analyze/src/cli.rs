@@ -49,6 +49,9 @@ pub enum Command {
         /// Write the SVG figures into this directory (created if missing).
         #[arg(long, value_name = "DIR")]
         plots: Option<PathBuf>,
+        /// Write the study as one self-contained HTML page (table, figures, runs' provenance).
+        #[arg(long, value_name = "FILE")]
+        html: Option<PathBuf>,
     },
     /// Compare two logs; exit 1 when they differ beyond tolerance.
     Diff {
@@ -173,7 +176,9 @@ mod tests {
             .unwrap()
             .command
         {
-            Command::Study { dir, json, plots } => {
+            Command::Study {
+                dir, json, plots, ..
+            } => {
                 assert_eq!(dir, PathBuf::from("runs/stroke"));
                 assert!(json);
                 assert_eq!(plots, Some(PathBuf::from("figs")));

@@ -80,6 +80,11 @@ pub fn run(cli: cli::Cli) -> anyhow::Result<Outcome> {
             )
         }
         cli::Command::Export { format, log, dir } => export::run(format, &log, &dir),
-        cli::Command::Study { dir, json, plots } => study::run(&dir, json, plots.as_deref()),
+        cli::Command::Study {
+            dir,
+            json,
+            plots,
+            html,
+        } => study::run(&dir, json, plots.as_deref(), html.as_deref()),
     }
 }

@@ -2,7 +2,8 @@
 //! report's provenance, tables and case, says when the log is cut short, and renders in headless
 //! Chromium (Debian's `chromium`, installed by tools/install-chromium.sh) with every figure
 //! visible: each figure, shown alone at the window's top left through its `#fig-N` fragment,
-//! must fill its area with drawing, in colour, and differ from every other figure.
+//! must fill its area with drawing, in colour, and differ from every other figure. The same for
+//! `study DIR --html FILE` on a small real sweep.
 
 mod common;
 
@@ -366,6 +367,78 @@ fn page_renders_in_headless_chromium_with_every_figure_visible() {
             (90..=170).contains(&r) && r == g && g == b,
             "figure {i}: the page around it is not dimmed ({r},{g},{b})"
         );
+        let h = shot.region_hash(FIG_W, FIG_H);
+        assert!(!seen.contains(&h), "figure {i} looks like an earlier one");
+        seen.push(h);
+    }
+}
+
+/// `study DIR --html FILE` on a small real sweep (the solver's `study` test's flume, two
+/// amplitudes): the page is self-contained, holds both runs in the table and the runs'
+/// provenance, and renders in headless Chromium with every study figure drawn and distinct.
+#[test]
+fn study_page_is_self_contained_and_renders_every_figure() {
+    let dir = scratch("html_study");
+    let sweep = serde_json::json!({"name": "hs", "base": {
+        "name": "hs", "tank": {"length": 3.0, "height": 0.2, "water_depth": 0.1},
+        "wavemaker": {"kind": "flap", "amplitude": 0.01, "period": 0.8, "ramp": 0.5},
+        "resolution": {"dp": 0.02}, "scheme": "modern", "physics": {}, "duration": 4.5,
+        "gauges": [{"name": "W1", "x": 0.3}, {"name": "W2", "x": 0.5}, {"name": "W3", "x": 0.7}],
+        "output": {"gauge_rate": 50.0, "surface_rate": 10.0, "snapshot_rate": 0.5,
+                   "energy_rate": 20.0}},
+        "grid": {"wavemaker.amplitude": [0.006, 0.01]}});
+    let file = dir.join("hs.json");
+    std::fs::write(&file, sweep.to_string()).unwrap();
+    let out = dir.join("out");
+    let (f, o) = (file.to_str().unwrap(), out.to_str().unwrap());
+    if run_solver(&["sweep", f, "--out-dir", o]).is_none() {
+        return;
+    }
+    let page = dir.join("study.html");
+    let a = analyze(&["study", o, "--html", page.to_str().unwrap()]);
+    assert_eq!(code(&a), 0, "{}", stderr(&a));
+    assert!(stdout(&a).contains(&format!("wrote {}", page.display())));
+    let html = std::fs::read_to_string(&page).unwrap();
+    assert_eq!(external_references(&html), Vec::<String>::new());
+    assert!(html.contains("<h1>study hs</h1>"), "{html}");
+    assert!(html.contains("Runs: status and provenance"));
+    let idx: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("index.json")).unwrap()).unwrap();
+    for r in idx["runs"].as_array().unwrap() {
+        assert!(
+            html.contains(r["log"].as_str().unwrap()),
+            "{r} not in the page"
+        );
+    }
+    let n = html.matches("<figure id=\"fig-").count();
+    assert!(n >= 2, "{n} figures");
+
+    let Some(chromium) = chromium() else {
+        skip("chromium is not installed (tools/install-chromium.sh installs it)");
+        return;
+    };
+    let url = format!("file://{}", page.canonicalize().unwrap().display());
+    let full = screenshot(&chromium, &url, &dir.join("page.png"), (1400, 2400));
+    let (dark, colour) = full.ink(full.width, full.height);
+    assert!(
+        dark > 50_000 && colour > 5_000,
+        "the page looks blank: {dark} dark, {colour} coloured pixels"
+    );
+    let mut seen = Vec::new();
+    for i in 1..=n {
+        let shot = screenshot(
+            &chromium,
+            &format!("{url}#fig-{i}"),
+            &dir.join(format!("fig-{i}.png")),
+            (1000, 700),
+        );
+        let (dark, colour) = shot.ink(FIG_W, FIG_H);
+        let area = FIG_W * FIG_H;
+        assert!(
+            dark > area / 50,
+            "figure {i}: only {dark} of {area} pixels drawn"
+        );
+        assert!(colour > 100, "figure {i}: only {colour} coloured pixels");
         let h = shot.region_hash(FIG_W, FIG_H);
         assert!(!seen.contains(&h), "figure {i} looks like an earlier one");
         seen.push(h);

@@ -6,10 +6,15 @@ use std::path::Path;
 use serde_json::json;
 
 use super::paper::{is_table1, TABLE1};
-use super::{figures, table, Study};
+use super::{figures, page, table, Study};
 use crate::Outcome;
 
-pub fn run(dir: &Path, json: bool, plots: Option<&Path>) -> anyhow::Result<Outcome> {
+pub fn run(
+    dir: &Path,
+    json: bool,
+    plots: Option<&Path>,
+    html: Option<&Path>,
+) -> anyhow::Result<Outcome> {
     let study = Study::load(dir)?;
     let rows = study.rows();
     if json {
@@ -38,6 +43,12 @@ pub fn run(dir: &Path, json: bool, plots: Option<&Path>) -> anyhow::Result<Outco
             if !json {
                 println!("wrote {}", f.display());
             }
+        }
+    }
+    if let Some(file) = html {
+        page::write(file, &study, &rows)?;
+        if !json {
+            println!("wrote {}", file.display());
         }
     }
     Ok(if rows.iter().any(|r| r.a_numerical.is_some()) {

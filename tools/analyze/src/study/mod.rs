@@ -12,6 +12,7 @@
 
 mod command;
 pub mod figures;
+mod page;
 pub mod paper;
 mod table;
 

@@ -1,0 +1,148 @@
+//! `study DIR --html FILE`: the study as one self-contained page (the `html` module's
+//! [`Page`]): the study table, every study figure inline, and each run's status and
+//! provenance (log, how it ended, whether the sweep resumed it, wall time, program revision).
+
+use std::path::Path;
+
+use super::{figures, Row, Study};
+use crate::html::{Figure, Notice, NoticeKind, Page, Table};
+
+/// A number to `digits` decimals, or `-` where there is none.
+fn num(v: Option<f64>, digits: usize) -> String {
+    v.map_or("-".into(), |v| format!("{v:.digits$}"))
+}
+
+/// The page of the study, from its rows (as `study` prints them) and its figures.
+pub fn page(study: &Study, rows: &[Row]) -> anyhow::Result<Page> {
+    let param = |r: &Row, k: &String| {
+        r.overrides
+            .get(k)
+            .map_or("·".into(), |v| v.to_string().trim_matches('"').to_string())
+    };
+    let mut header: Vec<String> = vec!["run".into()];
+    header.extend(study.varied.iter().cloned());
+    header.extend(
+        [
+            "status", "a num", "a Eq15", "err%", "λ num", "λ disp", "err%", "λ sw", "err%", "T",
+            "T_f", "err%", "Kr", "a W4",
+        ]
+        .map(String::from),
+    );
+    let results = rows
+        .iter()
+        .map(|r| {
+            let mut row = vec![r.index.to_string()];
+            row.extend(study.varied.iter().map(|k| param(r, k)));
+            row.extend([
+                r.status.clone(),
+                num(r.a_numerical, 6),
+                num(r.a_theory, 6),
+                num(r.a_error_pct, 2),
+                num(r.lambda_numerical, 4),
+                num(r.lambda_theory, 4),
+                num(r.lambda_error_pct, 2),
+                num(r.lambda_shallow, 4),
+                num(r.lambda_error_shallow_pct, 2),
+                num(r.period_numerical, 4),
+                num(r.flap_period, 4),
+                num(r.period_error_pct, 2),
+                num(r.reflection, 3),
+                num(r.a_w4, 6),
+            ]);
+            row
+        })
+        .collect();
+    let runs = study
+        .runs
+        .iter()
+        .zip(rows)
+        .map(|(run, r)| {
+            let e = &run.entry;
+            vec![
+                r.index.to_string(),
+                r.log.clone(),
+                r.status.clone(),
+                r.log_status.clone().unwrap_or_else(|| "-".into()),
+                e.exit_code.map_or("-".into(), |c| c.to_string()),
+                match (&e.resumed_from, e.resumed_at_t) {
+                    (Some(f), Some(t)) => format!("from {f} at t = {t} s"),
+                    _ => "-".into(),
+                },
+                num(r.wall_seconds, 1),
+                run.analysis
+                    .as_ref()
+                    .and_then(|a| a.report.format_version.clone())
+                    .unwrap_or_else(|| "-".into()),
+                r.problem
+                    .clone()
+                    .or_else(|| e.reason.clone())
+                    .unwrap_or_default(),
+            ]
+        })
+        .collect();
+    let notices = rows
+        .iter()
+        .filter_map(|r| {
+            r.problem.as_ref().map(|p| Notice {
+                kind: NoticeKind::Incomplete,
+                text: format!("run {} ({}): {p}", r.index, r.log),
+            })
+        })
+        .collect();
+    let figures = figures::figures(study, rows)?
+        .into_iter()
+        .map(|(name, svg)| Figure {
+            caption: name.trim_end_matches(".svg").replace('_', " "),
+            svg,
+        })
+        .collect();
+    let finished = rows.iter().filter(|r| r.status == "finished").count();
+    Ok(Page {
+        title: format!("study {}", study.name),
+        status: Some(if finished == rows.len() {
+            "finished".into()
+        } else {
+            format!("{finished} of {} runs finished", rows.len())
+        }),
+        provenance: vec![
+            ("directory".into(), study.dir.display().to_string()),
+            ("runs".into(), rows.len().to_string()),
+            ("varies".into(), study.varied.join(", ")),
+        ],
+        notices,
+        tables: vec![
+            Table {
+                caption: "Against linear theory: a at W1 (H/2) and Eq. (15) at the exact k; λ \
+                          from the gauge phases against full dispersion and the shallow-water \
+                          √(gh)·T; errors in %"
+                    .into(),
+                header,
+                rows: results,
+            },
+            Table {
+                caption: "Runs: status and provenance".into(),
+                header: [
+                    "run",
+                    "log",
+                    "status",
+                    "log's status",
+                    "exit code",
+                    "resumed",
+                    "wall s",
+                    "log format",
+                    "reason",
+                ]
+                .map(String::from)
+                .to_vec(),
+                rows: runs,
+            },
+        ],
+        figures,
+        case_json: None,
+    })
+}
+
+/// Write the study's page to `file` (atomically, as every page).
+pub fn write(file: &Path, study: &Study, rows: &[Row]) -> anyhow::Result<()> {
+    page(study, rows)?.write(file)
+}
