@@ -7,8 +7,11 @@ use clap::{Args, Parser, Subcommand};
 #[derive(Debug, Parser)]
 #[command(
     name = "wavetank",
-    version,
-    about = "A 2D SPH numerical wave tank with a flap wavemaker"
+    version = crate::VERSION_WITH_REVISION,
+    about = "A 2D SPH numerical wave tank with a flap wavemaker",
+    after_help = "Exit codes (DESIGN.md §4): 0 success, 1 run failure (including a run stopped as \
+                  unstable), 2 bad input, 130 stopped by SIGINT, 143 stopped by SIGTERM.\n\
+                  `wavetank COMMAND --help` gives each command's examples."
 )]
 pub struct Cli {
     #[command(subcommand)]
@@ -18,16 +21,80 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Run a case and log every channel to one MCAP file.
+    #[command(after_help = RUN_HELP)]
     Run(RunArgs),
     /// Validate a case and print the numbers to know before a long run.
+    #[command(after_help = CHECK_HELP)]
     Check(CheckArgs),
     /// Time the solver on the DualSPHysics peer's flap flume at a few particle counts.
+    #[command(after_help = BENCH_HELP)]
     Bench(BenchArgs),
     /// Continue a run from the last checkpoint of its log into a new log.
+    #[command(after_help = RESUME_HELP)]
     Resume(ResumeArgs),
     /// Run every case of a sweep file (a base case and overrides), several at once.
+    #[command(after_help = SWEEP_HELP)]
     Sweep(SweepArgs),
+    /// Print a shell completion script to stdout.
+    #[command(after_help = COMPLETIONS_HELP)]
+    Completions {
+        /// The shell: bash, zsh, fish, elvish or powershell.
+        shell: clap_complete::Shell,
+    },
 }
+
+// The text after each command's options: examples that work from the repository's top folder,
+// then the exit codes of DESIGN.md §4 that the command can end with.
+
+const RUN_HELP: &str = "\
+Examples:
+  wavetank run cases/quickstart.json
+  wavetank run cases/quickstart.json --duration 2 --out runs/short.mcap
+  wavetank run cases/paper_flap.json --set wavemaker.period=1.2 --threads 2 --quiet
+
+Exit codes: 0 finished, 1 run failed (e.g. stopped as unstable; its log is finished),
+2 bad input (nothing written), 130 stopped by SIGINT, 143 stopped by SIGTERM
+(the log is finished and can be resumed).";
+
+const CHECK_HELP: &str = "\
+Examples:
+  wavetank check cases/quickstart.json
+  wavetank check cases/paper_flap.json --dp 0.01
+  wavetank check cases/studies/stroke.json     # a sweep file: every run and the totals
+
+Exit codes: 0 the case is valid, 2 bad input (the message names the file and the field).";
+
+const BENCH_HELP: &str = "\
+Examples:
+  wavetank bench --particles 10000 --steps 20
+  wavetank bench --particles 10000 --particles 30000 --threads 2 --json
+
+Exit codes: 0 success, 1 a benchmark could not run, 2 bad input.";
+
+const RESUME_HELP: &str = "\
+Examples:
+  wavetank run cases/quickstart.json --duration 1 --out runs/a.mcap
+  wavetank resume runs/a.mcap --duration 3 --out runs/a-longer.mcap
+
+Exit codes: 0 finished, 1 run failed (its log is finished) or cannot continue,
+2 bad input (nothing written), 130 stopped by SIGINT, 143 stopped by SIGTERM.";
+
+const SWEEP_HELP: &str = "\
+Examples:
+  wavetank sweep cases/studies/stroke.json --jobs 2 --threads 1
+  wavetank sweep cases/studies/stroke.json --emit-slurm runs/stroke.sh
+  wavetank sweep cases/studies/stroke.json --task 0      # one Slurm array task
+
+Exit codes: 0 every run finished, 1 a run failed, 2 bad input, 130 stopped by SIGINT,
+143 stopped by SIGTERM.";
+
+const COMPLETIONS_HELP: &str = "\
+Examples:
+  wavetank completions bash > ~/.local/share/bash-completion/completions/wavetank
+  wavetank completions zsh > ~/.zfunc/_wavetank
+  wavetank completions fish > ~/.config/fish/completions/wavetank.fish
+
+Exit codes: 0 success, 2 an unknown shell.";
 
 /// A case file and the overrides `run` and `check` share.
 #[derive(Debug, Args)]

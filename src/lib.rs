@@ -28,5 +28,14 @@ pub mod timing;
 pub mod utc;
 pub mod wavemaker;
 
+/// `--version` of both binaries: the package version and the git revision of the source tree
+/// (build.rs), so a user can say exactly which code they ran.
+pub const VERSION_WITH_REVISION: &str = concat!(
+    env!("CARGO_PKG_VERSION"),
+    " (revision ",
+    env!("WAVETANK_REVISION"),
+    ")"
+);
+
 /// The log's message types under the path the analyzer and users' readers import.
 pub use log::messages;

@@ -3,7 +3,7 @@
 
 use std::process::ExitCode;
 
-use clap::Parser;
+use clap::{CommandFactory, Parser};
 
 use wavetank::cli::{Cli, Command};
 use wavetank::commands::{self, Ended, Refused};
@@ -21,6 +21,15 @@ fn main() -> ExitCode {
         Command::Bench(args) => commands::bench(args),
         Command::Resume(args) => commands::resume(args),
         Command::Sweep(args) => commands::sweep(args),
+        Command::Completions { shell } => {
+            clap_complete::generate(
+                *shell,
+                &mut Cli::command(),
+                "wavetank",
+                &mut std::io::stdout(),
+            );
+            Ok(Ended::Ok)
+        }
     };
     match result {
         Ok(Ended::Ok) => ExitCode::SUCCESS,

@@ -40,7 +40,7 @@ pub fn check(args: &CheckArgs) -> Result<Ended, Refused> {
     let dir = Path::new("runs");
     let dir = if dir.is_dir() { dir } else { Path::new(".") };
     if let Some(why) = res.refusal(Some(dir)) {
-        println!("  warning: `run` would refuse this case: it {why}");
+        eprintln!("warning: `run` would refuse this case: it {why}");
     }
     Ok(Ended::Ok)
 }

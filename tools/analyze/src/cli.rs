@@ -7,9 +7,10 @@ use clap::{Parser, Subcommand};
 #[derive(Debug, Parser)]
 #[command(
     name = "wavetank-analyze",
-    version,
+    version = wavetank::VERSION_WITH_REVISION,
     about = "Replays wavetank MCAP logs and measures the waves against linear theory",
-    after_help = "Exit codes: 0 success, 1 logs differ / analysis failed, 2 bad input or corrupt file."
+    after_help = "Exit codes: 0 success, 1 logs differ / analysis failed, 2 bad input or corrupt file.\n\
+                  `wavetank-analyze COMMAND --help` gives each command's examples."
 )]
 pub struct Cli {
     #[command(subcommand)]
@@ -19,11 +20,16 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Channels, message counts, time span, the case, run status, truncation.
+    #[command(after_help = INFO_HELP)]
     Info {
         /// The log to describe.
         log: PathBuf,
+        /// Print one JSON object instead of the text (keys in tools/analyze/README.md).
+        #[arg(long)]
+        json: bool,
     },
     /// Period, height, wavelength, reflection, decay and energy against linear theory.
+    #[command(after_help = REPORT_HELP)]
     Report {
         log: PathBuf,
         /// Print one JSON object instead of the table.
@@ -40,6 +46,7 @@ pub enum Command {
         window: Option<(f64, f64)>,
     },
     /// A sweep's table (one row per run against linear theory) and figures, from DIR/index.json.
+    #[command(after_help = STUDY_HELP)]
     Study {
         /// The sweep's output directory (holding index.json and the logs).
         dir: PathBuf,
@@ -51,6 +58,7 @@ pub enum Command {
         plots: Option<PathBuf>,
     },
     /// Compare two logs; exit 1 when they differ beyond tolerance.
+    #[command(after_help = DIFF_HELP)]
     Diff {
         a: PathBuf,
         b: PathBuf,
@@ -70,9 +78,10 @@ pub enum Command {
             conflicts_with = "metrics"
         )]
         atol: f64,
-        /// Compare only topics matching this glob (`*` any run of characters, `?` one).
+        /// Compare only topics matching this glob (`*` any run of characters, `?` one);
+        /// repeatable: a topic matching any of them is compared.
         #[arg(long, value_name = "GLOB", conflicts_with = "metrics")]
-        topic: Option<String>,
+        topic: Vec<String>,
         /// Compare the report's metrics (gauge heights and periods, wavelength, decay,
         /// reflection) instead of the channels; exit 1 when one moved beyond its tolerance.
         #[arg(long)]
@@ -81,13 +90,15 @@ pub enum Command {
         /// wavelength=0.004 (relative), decay=0.5 (%/λ), reflection=0.01 (absolute).
         #[arg(long, value_name = "NAME=VALUE", value_parser = parse_metric_tol, requires = "metrics")]
         metric_tol: Vec<(String, f64)>,
-        /// Print one JSON object (with --metrics): each metric with both values, the
+        /// Print one JSON object instead of the text: the channels compared (keys in
+        /// tools/analyze/README.md), or with --metrics each metric with both values, the
         /// difference and the tolerance.
-        #[arg(long, requires = "metrics")]
+        #[arg(long)]
         json: bool,
     },
     /// Write a log's channels as files for other tools: `vtk` (the /particles snapshots as a
     /// ParaView .pvd series of .vtp files) or `csv` (gauges, flap, energy, solver tables).
+    #[command(after_help = EXPORT_HELP)]
     Export {
         format: crate::export::Format,
         log: PathBuf,
@@ -95,6 +106,7 @@ pub enum Command {
         dir: PathBuf,
     },
     /// Index every log under DIR into an SQLite catalogue (incremental; the database is a cache).
+    #[command(after_help = CATALOGUE_HELP)]
     Catalogue {
         dir: PathBuf,
         /// The database (default DIR/.wavetank-catalogue.sqlite).
@@ -102,6 +114,7 @@ pub enum Command {
         db: Option<PathBuf>,
     },
     /// Find runs by parameter or result: index DIR, then select from a view of the catalogue.
+    #[command(after_help = QUERY_HELP)]
     Query {
         dir: PathBuf,
         /// A WHERE, ORDER BY or LIMIT clause, e.g. "WHERE wavemaker_period > 1.0 ORDER BY path".
@@ -123,7 +136,81 @@ pub enum Command {
         #[arg(long)]
         csv: bool,
     },
+    /// Print a shell completion script to stdout.
+    #[command(after_help = COMPLETIONS_HELP)]
+    Completions {
+        /// The shell: bash, zsh, fish, elvish or powershell.
+        shell: clap_complete::Shell,
+    },
 }
+
+// The text after each command's options: examples (the logs are what `wavetank run` writes
+// for the repository's cases, tests/golden/golden.mcap is committed), then the exit codes.
+
+const INFO_HELP: &str = "\
+Examples:
+  wavetank-analyze info tests/golden/golden.mcap
+  wavetank-analyze info tests/golden/golden.mcap --json
+
+Exit codes: 0 success (a truncated log is described, with a warning on stderr),
+2 the file cannot be read or is not MCAP.";
+
+const REPORT_HELP: &str = "\
+Examples:
+  wavetank run cases/quickstart.json --out runs/quickstart.mcap
+  wavetank-analyze report runs/quickstart.mcap
+  wavetank-analyze report runs/quickstart.mcap --json --window 4:8
+  wavetank-analyze report runs/quickstart.mcap --plots runs/figs --html runs/quickstart.html
+
+Exit codes: 0 success, 1 nothing could be measured, 2 bad input or a corrupt file.";
+
+const STUDY_HELP: &str = "\
+Examples:
+  wavetank sweep cases/studies/stroke.json
+  wavetank-analyze study runs/stroke --plots runs/stroke/figs
+  wavetank-analyze study runs/stroke --json
+
+Exit codes: 0 success, 1 no run could be measured, 2 bad input (no index.json).";
+
+const DIFF_HELP: &str = "\
+Examples:
+  wavetank-analyze diff tests/golden/golden.mcap runs/new.mcap
+  wavetank-analyze diff a.mcap b.mcap --topic '/gauges/*' --topic /flap --rtol 1e-6
+  wavetank-analyze diff a.mcap b.mcap --json
+  wavetank-analyze diff a.mcap b.mcap --metrics --metric-tol height=0.02
+
+Exit codes: 0 equal within tolerance, 1 the logs differ, 2 bad input (a truncated log,
+a file that is not MCAP, a bad tolerance).";
+
+const EXPORT_HELP: &str = "\
+Examples:
+  wavetank-analyze export vtk tests/golden/golden.mcap runs/golden-vtk   # open the .pvd in ParaView
+  wavetank-analyze export csv tests/golden/golden.mcap runs/golden-csv
+
+Exit codes: 0 success (a truncated log is exported up to its cut, with a warning),
+2 bad input or a corrupt file.";
+
+const CATALOGUE_HELP: &str = "\
+Examples:
+  wavetank-analyze catalogue runs
+  wavetank-analyze catalogue runs --db runs/catalogue.sqlite
+
+Exit codes: 0 success, 2 bad input (DIR missing, a database that is not a catalogue).";
+
+const QUERY_HELP: &str = "\
+Examples:
+  wavetank-analyze query runs
+  wavetank-analyze query runs \"WHERE wavemaker_period > 1.0 ORDER BY path\" --columns path,status
+  wavetank-analyze query runs --view validation --csv
+
+Exit codes: 0 success, 2 bad input (a bad clause, view or column).";
+
+const COMPLETIONS_HELP: &str = "\
+Examples:
+  wavetank-analyze completions bash > ~/.local/share/bash-completion/completions/wavetank-analyze
+  wavetank-analyze completions zsh > ~/.zfunc/_wavetank-analyze
+
+Exit codes: 0 success, 2 an unknown shell.";
 
 /// `NAME=VALUE` with VALUE a number (the name is checked against the metrics later).
 pub fn parse_metric_tol(s: &str) -> Result<(String, f64), String> {
@@ -222,10 +309,14 @@ mod tests {
     fn diff_has_the_documented_default_tolerances() {
         match parse(&["diff", "a.mcap", "b.mcap"]).unwrap().command {
             Command::Diff {
-                rtol, atol, topic, ..
+                rtol,
+                atol,
+                topic,
+                json,
+                ..
             } => {
                 assert_eq!((rtol, atol), (1e-9, 1e-12));
-                assert!(topic.is_none());
+                assert!(topic.is_empty() && !json);
             }
             c => panic!("parsed as {c:?}"),
         }
@@ -239,6 +330,9 @@ mod tests {
             "0",
             "--topic",
             "/gauges/*",
+            "--topic",
+            "/flap",
+            "--json",
         ])
         .unwrap()
         .command
@@ -249,17 +343,23 @@ mod tests {
                 rtol,
                 atol,
                 topic,
+                json,
                 ..
             } => {
                 assert_eq!((a, b), (PathBuf::from("a.mcap"), PathBuf::from("b.mcap")));
                 assert_eq!((rtol, atol), (1e-6, 0.0));
-                assert_eq!(topic.as_deref(), Some("/gauges/*"));
+                assert_eq!(topic, ["/gauges/*", "/flap"]);
+                assert!(json);
             }
             c => panic!("parsed as {c:?}"),
         }
         assert!(matches!(
             parse(&["info", "run.mcap"]).unwrap().command,
-            Command::Info { .. }
+            Command::Info { json: false, .. }
+        ));
+        assert!(matches!(
+            parse(&["info", "run.mcap", "--json"]).unwrap().command,
+            Command::Info { json: true, .. }
         ));
     }
 
@@ -358,7 +458,6 @@ mod tests {
             c => panic!("parsed as {c:?}"),
         }
         for args in [
-            &["diff", "a", "b", "--json"][..],
             &["diff", "a", "b", "--metric-tol", "height=1"][..],
             &["diff", "a", "b", "--metrics", "--topic", "/flap"][..],
             &["diff", "a", "b", "--metrics", "--rtol", "0.1"][..],

@@ -1,4 +1,5 @@
-//! `diff A.mcap B.mcap [--rtol R] [--atol A] [--topic GLOB]`: are two logs the same run?
+//! `diff A.mcap B.mcap [--rtol R] [--atol A] [--topic GLOB]... [--json]`: are two logs the same
+//! run?
 //!
 //! In order: the program that wrote each log (version and revision from the `run` metadata;
 //! printed, not counted as a difference, since the same results from new code are the point),
@@ -8,14 +9,15 @@
 //! `run` metadata and chunk boundaries do not count), then topics, message counts, messages
 //! aligned by log time, and every numeric field, arrays and the particle cloud's decoded point
 //! fields included, within |a − b| ≤ atol + rtol·max(|a|, |b|). A truncated log is refused (exit
-//! 2): a cut run cannot be shown equal to a finished one.
+//! 2): a cut run cannot be shown equal to a finished one. `--json` prints the same findings as
+//! one object (tools/analyze/README.md lists its keys).
 
 use std::collections::BTreeMap;
 use std::fmt::Write;
 use std::path::Path;
 
 use base64::Engine;
-use serde_json::Value;
+use serde_json::{json, Value};
 
 use crate::error::Error;
 use crate::glob;
@@ -45,16 +47,21 @@ pub fn run(
     b: &Path,
     rtol: f64,
     atol: f64,
-    topic: Option<&str>,
+    topics: &[String],
+    as_json: bool,
 ) -> anyhow::Result<Outcome> {
     if !(rtol >= 0.0 && atol >= 0.0 && rtol.is_finite() && atol.is_finite()) {
         return Err(Error::BadArgument("--rtol and --atol must be finite and ≥ 0".into()).into());
     }
     let la = load(a)?;
     let lb = load(b)?;
-    let (text, differs) = compare(&la, &lb, Tol { rtol, atol }, topic);
-    print!("{text}");
-    Ok(if differs {
+    let c = compare(&la, &lb, Tol { rtol, atol }, topics);
+    if as_json {
+        println!("{}", serde_json::to_string_pretty(&c.json)?);
+    } else {
+        print!("{}", c.text);
+    }
+    Ok(if c.differs {
         Outcome::Failed
     } else {
         Outcome::Ok
@@ -72,11 +79,32 @@ pub(crate) fn load(p: &Path) -> Result<Log, Error> {
     Ok(log)
 }
 
-/// The comparison as text, and whether the logs differ beyond tolerance.
-pub fn compare(a: &Log, b: &Log, tol: Tol, topic: Option<&str>) -> (String, bool) {
+/// What `diff` found: the text it prints, the same as one JSON object for `--json`, and whether
+/// the logs differ beyond tolerance.
+pub struct Comparison {
+    pub text: String,
+    pub json: Value,
+    pub differs: bool,
+}
+
+/// Compare the channels whose topic matches any of `topics` (every channel when it is empty).
+pub fn compare(a: &Log, b: &Log, tol: Tol, topics: &[String]) -> Comparison {
     let mut s = String::new();
     let mut differs = false;
     let _ = writeln!(s, "A: {}\nB: {}", a.path, b.path);
+    let ((va, ra), (vb, rb)) = (program(a), program(b));
+    let mut j = json!({
+        "a": a.path,
+        "b": b.path,
+        "program": {
+            "same": (&va, &ra) == (&vb, &rb),
+            "a": {"version": va, "revision": ra},
+            "b": {"version": vb, "revision": rb},
+        },
+        "topic_globs": topics,
+        "rtol": tol.rtol,
+        "atol": tol.atol,
+    });
 
     // 0. The code that wrote them: said first, not counted (the data decide).
     let _ = writeln!(s, "{}", program_line(a, b));
@@ -86,6 +114,7 @@ pub fn compare(a: &Log, b: &Log, tol: Tol, topic: Option<&str>) -> (String, bool
         (Ok(ca), Ok(cb)) => {
             let mut d = Vec::new();
             json_diff("", &ca, &cb, None, &mut d, &mut 0);
+            j["case"] = json!({"same": d.is_empty(), "differences": d});
             if d.is_empty() {
                 let _ = writeln!(s, "case: same");
             } else {
@@ -98,28 +127,38 @@ pub fn compare(a: &Log, b: &Log, tol: Tol, topic: Option<&str>) -> (String, bool
         }
         (Err(ea), Err(eb)) => {
             let _ = writeln!(s, "case: none in either (A: {ea}; B: {eb})");
+            j["case"] = json!({"same": true, "differences": [], "reason": "no case in either log"});
         }
         (Err(e), Ok(_)) => {
             differs = true;
             let _ = writeln!(s, "case: DIFFERS (A: {e}; B has one)");
+            j["case"] = json!({"same": false, "differences": [format!("A: {e}")]});
         }
         (Ok(_), Err(e)) => {
             differs = true;
             let _ = writeln!(s, "case: DIFFERS (B: {e}; A has one)");
+            j["case"] = json!({"same": false, "differences": [format!("B: {e}")]});
         }
     }
 
     let pick = |l: &'_ Log| -> BTreeMap<String, ChannelLog> {
         l.channels
             .iter()
-            .filter(|c| topic.is_none_or(|g| glob::matches(g, &c.topic)))
+            .filter(|c| topics.is_empty() || topics.iter().any(|g| glob::matches(g, &c.topic)))
             .map(|c| (c.topic.clone(), c.clone()))
             .collect()
     };
     let ca = pick(a);
     let cb = pick(b);
-    if let Some(g) = topic {
-        let _ = writeln!(s, "topics matching `{g}`: A {}, B {}", ca.len(), cb.len());
+    if !topics.is_empty() {
+        let globs: Vec<String> = topics.iter().map(|g| format!("`{g}`")).collect();
+        let _ = writeln!(
+            s,
+            "topics matching {}: A {}, B {}",
+            globs.join(" or "),
+            ca.len(),
+            cb.len()
+        );
     }
 
     // 2. Identical as DESIGN.md §3 defines it.
@@ -132,7 +171,18 @@ pub fn compare(a: &Log, b: &Log, tol: Tol, topic: Option<&str>) -> (String, bool
                     .zip(&y.messages)
                     .all(|(m, n)| identical_message(m, n))
         });
+    j["identical"] = json!(identical);
     if identical {
+        j["topics"] = json!({"same": true, "compared": ca.keys().collect::<Vec<_>>(),
+                             "only_in_a": [], "only_in_b": []});
+        j["channels"] = json!([]);
+        j["summary"] = json!({
+            "common_channels": ca.len(),
+            "differing_channels": 0,
+            "compared_messages": ca.values().map(|c| c.messages.len()).sum::<usize>(),
+            "differing_messages": 0,
+        });
+        j["differs"] = json!(differs);
         let _ = writeln!(
             s,
             "identical: yes (same topics, times and payloads bit for bit; `run` metadata ignored)"
@@ -142,7 +192,11 @@ pub fn compare(a: &Log, b: &Log, tol: Tol, topic: Option<&str>) -> (String, bool
             "summary: {}",
             if differs { "the case differs" } else { "equal" }
         );
-        return (s, differs);
+        return Comparison {
+            text: s,
+            json: j,
+            differs,
+        };
     }
     let _ = writeln!(s, "identical: no");
 
@@ -157,6 +211,12 @@ pub fn compare(a: &Log, b: &Log, tol: Tol, topic: Option<&str>) -> (String, bool
         .filter(|t| !ca.contains_key(*t))
         .cloned()
         .collect();
+    j["topics"] = json!({
+        "same": only_a.is_empty() && only_b.is_empty(),
+        "compared": ca.keys().filter(|t| cb.contains_key(*t)).collect::<Vec<_>>(),
+        "only_in_a": only_a,
+        "only_in_b": only_b,
+    });
     if !only_a.is_empty() || !only_b.is_empty() {
         differs = true;
         let _ = writeln!(
@@ -174,12 +234,22 @@ pub fn compare(a: &Log, b: &Log, tol: Tol, topic: Option<&str>) -> (String, bool
     let mut n_common = 0;
     let mut n_messages = 0usize;
     let mut n_diff_messages = 0usize;
+    let mut channels = Vec::new();
     for (t, x) in &ca {
         let Some(y) = cb.get(t) else { continue };
         n_common += 1;
         let r = compare_channel(x, y, tol);
         n_messages += r.compared;
         n_diff_messages += r.differing;
+        channels.push(json!({
+            "topic": t,
+            "equal": r.lines.is_empty(),
+            "messages_a": x.messages.len(),
+            "messages_b": y.messages.len(),
+            "compared": r.compared,
+            "differing": r.differing,
+            "differences": r.lines,
+        }));
         if r.lines.is_empty() {
             let _ = writeln!(
                 s,
@@ -209,7 +279,19 @@ pub fn compare(a: &Log, b: &Log, tol: Tol, topic: Option<&str>) -> (String, bool
         tol.atol,
         if differs { "" } else { ": equal within tolerance" }
     );
-    (s, differs)
+    j["channels"] = Value::Array(channels);
+    j["summary"] = json!({
+        "common_channels": n_common,
+        "differing_channels": n_diff_channels,
+        "compared_messages": n_messages,
+        "differing_messages": n_diff_messages,
+    });
+    j["differs"] = json!(differs);
+    Comparison {
+        text: s,
+        json: j,
+        differs,
+    }
 }
 
 /// The program that wrote a log: the last `run` record's version and revision (`?` where the

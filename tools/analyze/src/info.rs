@@ -1,25 +1,68 @@
 //! `info RUN.mcap`: channels with schema names and message counts, the time span, the case,
-//! the run status and whether the file is truncated.
+//! the run status and whether the file is truncated. A truncated file's warning goes to stderr,
+//! so that stdout holds only the description (or, with `--json`, only the JSON object).
 
 use std::path::Path;
+
+use serde_json::{json, Value};
 
 use crate::case_info::CaseInfo;
 use crate::log_reader;
 use crate::Outcome;
 
-pub fn run(path: &Path) -> anyhow::Result<Outcome> {
+pub fn run(path: &Path, as_json: bool) -> anyhow::Result<Outcome> {
     let log = log_reader::read(path)?;
-    print!("{}", describe(&log));
+    if let Some(t) = &log.truncated {
+        eprintln!("warning: {}", t.describe());
+    }
+    if as_json {
+        println!("{}", serde_json::to_string_pretty(&describe_json(&log))?);
+    } else {
+        print!("{}", describe(&log));
+    }
     Ok(Outcome::Ok)
 }
 
+/// The description as one JSON object: the same facts as [`describe`], the `run` record and
+/// the case whole (tools/analyze/README.md lists the keys).
+pub fn describe_json(log: &log_reader::Log) -> Value {
+    let channels: Vec<Value> = log
+        .channels
+        .iter()
+        .map(|c| {
+            json!({
+                "topic": c.topic,
+                "schema": c.schema_name,
+                "schema_encoding": c.schema_encoding,
+                "message_encoding": c.message_encoding,
+                "messages": c.messages.len(),
+                "first_t": c.messages.first().map(|m| m.t()),
+                "last_t": c.messages.last().map(|m| m.t()),
+                "metadata": c.metadata,
+            })
+        })
+        .collect();
+    json!({
+        "file": log.path,
+        "bytes": log.file_len,
+        "complete": log.truncated.is_none(),
+        "truncated": log.truncated.as_ref().map(|t| t.describe()),
+        "time_span": log.time_span().map(|(a, b)| [a as f64 * 1e-9, b as f64 * 1e-9]),
+        "run": log.metadata_last(wavetank::messages::METADATA_RUN),
+        "case": log.case_json().ok(),
+        "channels": channels,
+    })
+}
+
+/// The human description. A truncated file is said here too, as a fact of the file (`run`
+/// also warns on stderr).
 pub fn describe(log: &log_reader::Log) -> String {
     use std::fmt::Write;
     let mut s = String::new();
     let _ = writeln!(s, "file      {} ({} bytes)", log.path, log.file_len);
     match &log.truncated {
         Some(t) => {
-            let _ = writeln!(s, "WARNING   {}", t.describe());
+            let _ = writeln!(s, "integrity {}", t.describe());
         }
         None => {
             let _ = writeln!(s, "file is complete (read through its summary)");

@@ -31,7 +31,7 @@ pub enum Outcome {
 /// Run one parsed command line.
 pub fn run(cli: cli::Cli) -> anyhow::Result<Outcome> {
     match cli.command {
-        cli::Command::Info { log } => info::run(&log),
+        cli::Command::Info { log, json } => info::run(&log, json),
         cli::Command::Report {
             log,
             json,
@@ -52,7 +52,7 @@ pub fn run(cli: cli::Cli) -> anyhow::Result<Outcome> {
             if metrics {
                 metric_diff::run(&a, &b, &metric_tol, json)
             } else {
-                diff::run(&a, &b, rtol, atol, topic.as_deref())
+                diff::run(&a, &b, rtol, atol, &topic, json)
             }
         }
         cli::Command::Catalogue { dir, db } => catalogue::run(&dir, db.as_deref()),
@@ -81,5 +81,11 @@ pub fn run(cli: cli::Cli) -> anyhow::Result<Outcome> {
         }
         cli::Command::Export { format, log, dir } => export::run(format, &log, &dir),
         cli::Command::Study { dir, json, plots } => study::run(&dir, json, plots.as_deref()),
+        cli::Command::Completions { shell } => {
+            use clap::CommandFactory;
+            let mut cmd = cli::Cli::command();
+            clap_complete::generate(shell, &mut cmd, "wavetank-analyze", &mut std::io::stdout());
+            Ok(Outcome::Ok)
+        }
     }
 }

@@ -88,11 +88,10 @@ fn exercise(orig: &Log, bytes: &[u8]) -> Result<Log, Error> {
         rtol: 1e-9,
         atol: 1e-12,
     };
-    let (t, _) = diff::compare(orig, &log, tol, None);
-    assert!(!t.is_empty());
-    let (_, differs) = diff::compare(&log, &log, tol, None);
-    let _ = differs;
-    let _ = diff::compare(&log, orig, tol, Some("/gauges/*"));
+    let c = diff::compare(orig, &log, tol, &[]);
+    assert!(!c.text.is_empty() && c.json.is_object());
+    let _ = diff::compare(&log, &log, tol, &[]);
+    let _ = diff::compare(&log, orig, tol, &["/gauges/*".to_string()]);
     Ok(log)
 }
 
@@ -340,9 +339,9 @@ fn the_empty_file_is_refused() {
                     rtol: 0.0,
                     atol: 0.0
                 },
-                None
+                &[]
             )
-            .1
+            .differs
         );
     }
 }

@@ -47,7 +47,9 @@ pub fn run(
         .iter()
         .filter(|w| w.contains(log_reader::UNDECODABLE))
         .collect();
-    for w in &undecodable {
+    // Warnings go to stderr whatever the format, so stdout is only the table or the JSON
+    // (which holds them too, under `warnings`).
+    for w in &r.warnings {
         eprintln!("warning: {w}");
     }
     let measured = r.gauges.iter().any(|g| g.height.is_some())

@@ -22,9 +22,6 @@ pub fn table(r: &Report) -> String {
         r.case.as_deref().unwrap_or("?"),
         r.status.as_deref().unwrap_or("?")
     );
-    for w in &r.warnings {
-        let _ = writeln!(s, "warning: {w}");
-    }
     let t = &r.theory;
     match &t.reason {
         None => {
