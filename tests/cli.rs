@@ -140,3 +140,23 @@ fn check_warns_on_stderr_only() {
         err(&o)
     );
 }
+
+/// Colour only where the conventions allow it: none when stdout is not a terminal (as here),
+/// forced by `CLICOLOR_FORCE=1`, and never with `NO_COLOR` set, which wins.
+#[test]
+fn help_is_coloured_only_when_allowed() {
+    let help = |env: &[(&str, &str)]| {
+        let mut c = Command::new(solver_bin());
+        c.arg("--help")
+            .env_remove("NO_COLOR")
+            .env_remove("CLICOLOR_FORCE");
+        for (k, v) in env {
+            c.env(k, v);
+        }
+        out(&c.output().expect("run wavetank"))
+    };
+    let escape = '\u{1b}';
+    assert!(!help(&[]).contains(escape));
+    assert!(help(&[("CLICOLOR_FORCE", "1")]).contains(escape));
+    assert!(!help(&[("CLICOLOR_FORCE", "1"), ("NO_COLOR", "1")]).contains(escape));
+}
