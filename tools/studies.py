@@ -65,6 +65,30 @@ def findings(name: str, rows: list) -> list:
         rising = all(b[1] > a[1] for a, b in zip(xs, xs[1:]))
         out.append(f"a {'rises' if rising else 'does not rise monotonically'} with {key} "
                    "(the paper: it increases).")
+    if name == "paper-table1":
+        out += table1_saturation(ok)
+    return out
+
+
+def table1_saturation(rows: list) -> list:
+    """How a at W1 follows A_f per preset: Eq. (15) is linear in A_f, steep waves are not."""
+    out = []
+    for scheme in sorted({r["overrides"].get("scheme") for r in rows}):
+        xs = sorted((r["overrides"]["wavemaker.amplitude"], r["a_numerical"], r.get("steepness"))
+                    for r in rows if r["overrides"].get("scheme") == scheme)
+        if len(xs) < 2:
+            continue
+        (f0, a0, _), (f1, a1, _) = xs[0], xs[-1]
+        steep = [h for _, _, h in xs if h is not None]
+        out.append(f"`{scheme}`: A_f from {f0} to {f1} m (+{100 * (f1 / f0 - 1):.0f} %) moves a at "
+                   f"W1 from {a0:.4f} to {a1:.4f} m ({100 * (a1 / a0 - 1):+.1f} %)"
+                   + (f", at measured H/L {min(steep):.3f}–{max(steep):.3f}" if steep else "")
+                   + ": the height saturates instead of growing with the stroke as Eq. (15) does.")
+    out.append("Eq. (15)'s heights at these strokes (H/L 0.117–0.187 at the exact k) reach or pass "
+               "Miche's breaking limit H/L = 0.142 tanh(kh) = 0.125 (kh = 1.386), so the waves a "
+               "flap makes here are limited by steepness, not by the transfer function; the paper's "
+               "own amplitudes, which also grow less than linearly (a/A_f from 0.58 to 0.49), and its "
+               "shallow-water wavelength cannot be compared with linear theory at these strokes.")
     return out
 
 
@@ -81,7 +105,9 @@ def main() -> int:
           "Run a study with `wavetank sweep cases/studies/<name>.json` (logs and `index.json` in "
           "`runs/<name>/`), look at it with `wavetank-analyze study runs/<name> --plots DIR`, "
           "then re-run this script.", "",
-          "**Status (December 2026).** No study has been run at its full resolution yet. The "
+          "**Status (16 December 2026).** `paper-table1` has been run (8 runs, h/dp = 20, two at "
+          "once × 1 thread on a shared 2-core machine: 582–688 s per `modern` run, 223–250 s per "
+          "`paper` run); the four linear studies have not been run at their full resolution yet. The "
           "whole chain (sweep → index → study table and figures) is exercised on a coarse, short "
           "sweep by `tests/study.rs`, and the sweep/Slurm machinery by `tests/sweep.rs` and "
           "`tools/slurm-local.sh`. The cost lines below are `wavetank check`'s estimates (ten "
