@@ -4,13 +4,9 @@
 
 use std::path::Path;
 
+use super::table::{measured_cells, num, MEASURED_HEADINGS};
 use super::{figures, Row, Study};
 use crate::html::{Figure, Notice, NoticeKind, Page, Table};
-
-/// A number to `digits` decimals, or `-` where there is none.
-fn num(v: Option<f64>, digits: usize) -> String {
-    v.map_or("-".into(), |v| format!("{v:.digits$}"))
-}
 
 /// The page of the study, from its rows (as `study` prints them) and its figures.
 pub fn page(study: &Study, rows: &[Row]) -> anyhow::Result<Page> {
@@ -21,34 +17,15 @@ pub fn page(study: &Study, rows: &[Row]) -> anyhow::Result<Page> {
     };
     let mut header: Vec<String> = vec!["run".into()];
     header.extend(study.varied.iter().cloned());
-    header.extend(
-        [
-            "status", "a num", "a Eq15", "err%", "λ num", "λ disp", "err%", "λ sw", "err%", "T",
-            "T_f", "err%", "Kr", "a W4",
-        ]
-        .map(String::from),
-    );
+    header.push("status".into());
+    header.extend(MEASURED_HEADINGS.map(String::from));
     let results = rows
         .iter()
         .map(|r| {
             let mut row = vec![r.index.to_string()];
             row.extend(study.varied.iter().map(|k| param(r, k)));
-            row.extend([
-                r.status.clone(),
-                num(r.a_numerical, 6),
-                num(r.a_theory, 6),
-                num(r.a_error_pct, 2),
-                num(r.lambda_numerical, 4),
-                num(r.lambda_theory, 4),
-                num(r.lambda_error_pct, 2),
-                num(r.lambda_shallow, 4),
-                num(r.lambda_error_shallow_pct, 2),
-                num(r.period_numerical, 4),
-                num(r.flap_period, 4),
-                num(r.period_error_pct, 2),
-                num(r.reflection, 3),
-                num(r.a_w4, 6),
-            ]);
+            row.push(r.status.clone());
+            row.extend(measured_cells(r));
             row
         })
         .collect();

@@ -7,8 +7,33 @@ use super::paper::{is_table1, TABLE1};
 use super::{Row, Study};
 
 /// A number to `digits` decimals, or `-` where there is none.
-fn num(v: Option<f64>, digits: usize) -> String {
+pub(super) fn num(v: Option<f64>, digits: usize) -> String {
     v.map_or("-".into(), |v| format!("{v:.digits$}"))
+}
+
+/// The headings of [`measured_cells`], in their order.
+pub(super) const MEASURED_HEADINGS: [&str; 13] = [
+    "a num", "a Eq15", "err%", "λ num", "λ disp", "err%", "λ sw", "err%", "T", "T_f", "err%", "Kr",
+    "a W4",
+];
+
+/// A row's measured values as the printed table and the HTML page show them.
+pub(super) fn measured_cells(r: &Row) -> [String; 13] {
+    [
+        num(r.a_numerical, 6),
+        num(r.a_theory, 6),
+        num(r.a_error_pct, 2),
+        num(r.lambda_numerical, 4),
+        num(r.lambda_theory, 4),
+        num(r.lambda_error_pct, 2),
+        num(r.lambda_shallow, 4),
+        num(r.lambda_error_shallow_pct, 2),
+        num(r.period_numerical, 4),
+        num(r.flap_period, 4),
+        num(r.period_error_pct, 2),
+        num(r.reflection, 3),
+        num(r.a_w4, 6),
+    ]
 }
 
 /// The overrides of a row as `value` per varied key, compact.
@@ -56,25 +81,26 @@ pub fn table(study: &Study, rows: &[Row]) -> String {
         "λ sw", "err%", "T", "T_f", "err%", "Kr", "a W4"
     );
     for r in rows {
+        let c = measured_cells(r);
         let _ = writeln!(
             s,
             "{:>3}  {:<pw$}  {:<11}  {:>9} {:>9} {:>7}  {:>7} {:>7} {:>7} {:>7} {:>7}  {:>6} {:>6} {:>6}  {:>5}  {:>9}",
             r.index,
             params(study, r),
             r.status,
-            num(r.a_numerical, 6),
-            num(r.a_theory, 6),
-            num(r.a_error_pct, 2),
-            num(r.lambda_numerical, 4),
-            num(r.lambda_theory, 4),
-            num(r.lambda_error_pct, 2),
-            num(r.lambda_shallow, 4),
-            num(r.lambda_error_shallow_pct, 2),
-            num(r.period_numerical, 4),
-            num(r.flap_period, 4),
-            num(r.period_error_pct, 2),
-            num(r.reflection, 3),
-            num(r.a_w4, 6),
+            c[0],
+            c[1],
+            c[2],
+            c[3],
+            c[4],
+            c[5],
+            c[6],
+            c[7],
+            c[8],
+            c[9],
+            c[10],
+            c[11],
+            c[12],
         );
     }
     for r in rows {
