@@ -130,6 +130,8 @@ fn incident_and_reflected_waves_with_noise_come_back() {
     assert!((num(&r, "/energy/after_ramp_dissipated_pct_of_flap_work") - 10.0).abs() < 1e-6);
     assert!((num(&r, "/energy/before_ramp_dissipated") - 0.1 * 0.05 * s.ramp).abs() < 1e-9);
     assert!(r["energy"]["after_ramp_reason"].is_null());
+    // It dissipates at every instant, so at no moment did the water gain more than the flap gave.
+    assert_eq!(num(&r, "/energy/after_ramp_max_created"), 0.0);
     assert!(r["dam_break"].is_null());
     assert!(r["decay"]["reason"].is_null());
     assert!(num(&r, "/decay/pct_per_wavelength").abs() < 1.0);

@@ -58,6 +58,26 @@ fn after_ramp_budget(out: &mut EnergyOut, v: &[Energy], flap: Option<case_info::
         (work.abs() > 0.0).then(|| 100.0 * (work - change) / work);
     out.before_ramp_dissipated =
         Some(energy_at(v, t0, |e| e.flap_work) - (energy_at(v, t0, |e| e.total) - v[0].total));
+    let (created, at) = most_created(v, t0, t1);
+    out.after_ramp_max_created = Some(created);
+    out.after_ramp_max_created_t = Some(at);
+    out.after_ramp_max_created_pct_of_flap_work =
+        (work.abs() > 0.0).then(|| 100.0 * created / work);
+}
+
+/// The most energy the water gained beyond the flap's work since `t0`, max over the samples in
+/// [t0, t1] of (total(t) − total(t0)) − (flap_work(t) − flap_work(t0)), and when: the running
+/// check that a scheme creates no energy at any moment, which the window's net budget can hide
+/// behind a later loss. 0 at t0 itself, so never negative.
+fn most_created(v: &[Energy], t0: f64, t1: f64) -> (f64, f64) {
+    let (e0, w0) = (
+        energy_at(v, t0, |e| e.total),
+        energy_at(v, t0, |e| e.flap_work),
+    );
+    v.iter()
+        .filter(|e| e.t > t0 && e.t <= t1)
+        .map(|e| ((e.total - e0) - (e.flap_work - w0), e.t))
+        .fold((0.0, t0), |best, c| if c.0 > best.0 { c } else { best })
 }
 
 /// The `/energy` budget (whole record and after the ramp) and the flap work from `/flap`'s
@@ -109,4 +129,48 @@ pub(super) fn analyse(log: &Log, flap: Option<case_info::Flap>) -> (EnergyOut, V
         },
     }
     (out, series)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A record at 20 Hz whose flap does work P t and whose water keeps 0.9 of it, plus
+    /// `bump(t)` of energy from nowhere.
+    fn record(bump: impl Fn(f64) -> f64) -> Vec<Energy> {
+        (0..=200)
+            .map(|n| {
+                let t = n as f64 * 0.05;
+                let flap_work = 0.5 * t;
+                let total = 0.9 * flap_work + bump(t);
+                Energy {
+                    t,
+                    kinetic: total,
+                    potential: 0.0,
+                    internal: 0.0,
+                    wall: 0.0,
+                    flap_work,
+                    total,
+                    mass: 1.0,
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_scheme_that_only_dissipates_creates_nothing() {
+        let (created, at) = most_created(&record(|_| 0.0), 2.0, 9.0);
+        assert_eq!((created, at), (0.0, 2.0));
+    }
+
+    #[test]
+    fn energy_created_for_a_moment_is_found_though_the_window_loses_more() {
+        // 0.3 J/m appears around t = 5 s and is gone by 6 s; the window 2-9 s dissipates
+        // 0.35 J/m net, so only the running check sees it. At 5 s the excess is
+        // 0.3 − 0.1 × 0.5 × 3 = 0.15 J/m.
+        let v = record(|t| 0.3 * (-((t - 5.0) / 0.2).powi(2)).exp());
+        let (created, at) = most_created(&v, 2.0, 9.0);
+        assert!((at - 5.0).abs() < 0.051, "at {at}");
+        assert!((created - 0.15).abs() < 0.01, "created {created}");
+    }
 }

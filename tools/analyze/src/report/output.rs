@@ -206,6 +206,13 @@ pub struct EnergyOut {
     pub after_ramp_dissipated_pct_of_flap_work: Option<f64>,
     /// flap_work − Δtotal from the first sample to the end of the ramp: the start-up transient.
     pub before_ramp_dissipated: Option<f64>,
+    /// The running check of the after-ramp window: the largest excess of the water's energy
+    /// gain since the ramp over the flap's work since the ramp at any `/energy` sample (J/m; 0
+    /// when the water never gained more than the flap gave), when it occurred, and as % of the
+    /// window's flap work.
+    pub after_ramp_max_created: Option<f64>,
+    pub after_ramp_max_created_t: Option<f64>,
+    pub after_ramp_max_created_pct_of_flap_work: Option<f64>,
     pub after_ramp_reason: Option<String>,
 }
 

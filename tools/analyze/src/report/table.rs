@@ -155,7 +155,7 @@ pub fn table(r: &Report) -> String {
         let _ = match (&e.after_ramp_reason, e.after_ramp_window) {
             (None, Some(w)) => writeln!(
                 s,
-                "energy after the ramp ({:.3}-{:.3} s, {} periods): flap work {} J/m, Δtotal {} J/m, dissipated {} J/m ({} %); before the ramp: dissipated {} J/m",
+                "energy after the ramp ({:.3}-{:.3} s, {} periods): flap work {} J/m, Δtotal {} J/m, dissipated {} J/m ({} %), most created at any moment {} J/m ({} %, t = {} s); before the ramp: dissipated {} J/m",
                 w[0],
                 w[1],
                 e.after_ramp_periods.unwrap_or(0),
@@ -163,6 +163,9 @@ pub fn table(r: &Report) -> String {
                 fmt(e.after_ramp_total_change, 5),
                 fmt(e.after_ramp_dissipated, 5),
                 fmt(e.after_ramp_dissipated_pct_of_flap_work, 2),
+                fmt(e.after_ramp_max_created, 5),
+                fmt(e.after_ramp_max_created_pct_of_flap_work, 2),
+                fmt(e.after_ramp_max_created_t, 3),
                 fmt(e.before_ramp_dissipated, 5)
             ),
             (Some(x), _) => writeln!(s, "energy after the ramp: - ({x})"),
