@@ -48,6 +48,29 @@ pub struct FrontPoint {
     pub reason: Option<String>,
 }
 
+/// The largest |ΔT| the fitted time shift may take. Martin & Moyce's gate was lifted by hand
+/// and the front's first metres were held back by it; a few tenths of T is the delay the
+/// literature fits (issue 13), and a larger one would fit away a real error of the scheme.
+pub const MAX_TIME_SHIFT: f64 = 0.3;
+
+/// The step of the search for ΔT: 1201 candidates over ±0.3, far finer than the points'
+/// spacing, so the minimax is found to within 0.0005 in T.
+const TIME_SHIFT_STEP: f64 = 0.0005;
+
+/// The front compared after one time shift ΔT, fitted so that the worst error against Martin &
+/// Moyce for T ≤ 3 is least: the simulated front at T − ΔT stands for the experiment's at T (ΔT
+/// > 0: the experiment lags the simulation).
+#[derive(Debug, Clone, Default, Serialize)]
+pub struct TimeShift {
+    #[serde(rename = "dT")]
+    pub dt: f64,
+    /// ΔT sits on ±[`MAX_TIME_SHIFT`]: a larger shift would fit better, and is not allowed.
+    pub at_bound: bool,
+    /// (T, error %) at each of Martin & Moyce's points with T ≤ 3, after the shift.
+    pub errors_pct: Vec<[f64; 2]>,
+    pub worst_abs_error_pct_t_le_3: f64,
+}
+
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct DamBreakOut {
     /// Column width a = tank.water_length, m.
@@ -72,6 +95,10 @@ pub struct DamBreakOut {
     pub worst_abs_error_pct_t_le_2_5: Option<f64>,
     pub worst_abs_error_pct_t_le_3: Option<f64>,
     pub worst_reason: Option<String>,
+    /// The same comparison after one fitted time shift; null with `time_shift_reason` where
+    /// the snapshots cannot give every point T ≤ 3 at every shift in range.
+    pub time_shift: Option<TimeShift>,
+    pub time_shift_reason: Option<String>,
     pub reason: Option<String>,
 }
 
@@ -211,6 +238,10 @@ pub fn analyse(log: &Log, case: Option<&CaseInfo>) -> Option<DamBreakOut> {
         Ok(w) => out.worst_abs_error_pct_t_le_3 = Some(w),
         Err(e) => why.push(e),
     }
+    match fit_time_shift(&out.front) {
+        Ok(fit) => out.time_shift = Some(fit),
+        Err(e) => out.time_shift_reason = Some(e),
+    }
     if !why.is_empty() {
         why.dedup();
         out.worst_reason = Some(why.join("; "));
@@ -228,6 +259,41 @@ pub fn analyse(log: &Log, case: Option<&CaseInfo>) -> Option<DamBreakOut> {
         });
     }
     Some(out)
+}
+
+/// The ΔT in ±[`MAX_TIME_SHIFT`] that makes the worst |error| of Z_sim(T − ΔT) against Martin &
+/// Moyce's Z(T) least over their points with T ≤ 3 (a minimax, as the target is a worst error;
+/// of equal fits the smaller |ΔT|).
+fn fit_time_shift(front: &[FrontSample]) -> Result<TimeShift, String> {
+    let points: Vec<(f64, f64)> = MARTIN_MOYCE
+        .iter()
+        .copied()
+        .filter(|&(t, _)| t <= 3.0)
+        .collect();
+    let errors = |dt: f64| -> Result<Vec<[f64; 2]>, String> {
+        points
+            .iter()
+            .map(|&(tr, zr)| interpolate(front, tr - dt).map(|z| [tr, 100.0 * (z - zr) / zr]))
+            .collect()
+    };
+    let worst = |e: &[[f64; 2]]| e.iter().map(|p| p[1].abs()).fold(0.0, f64::max);
+    let n = (MAX_TIME_SHIFT / TIME_SHIFT_STEP).round() as i64;
+    let mut best: Option<(f64, f64)> = None;
+    // From ΔT = 0 outwards, alternating sides, so that of equal fits the smaller |ΔT| wins.
+    for k in std::iter::once(0).chain((1..=n).flat_map(|k| [k, -k])) {
+        let dt = k as f64 * TIME_SHIFT_STEP;
+        let w = worst(&errors(dt).map_err(|e| format!("at ΔT = {dt:+.3}: {e}"))?);
+        if best.is_none_or(|(_, b)| w < b) {
+            best = Some((dt, w));
+        }
+    }
+    let (dt, w) = best.expect("ΔT = 0 is always tried");
+    Ok(TimeShift {
+        dt,
+        at_bound: (dt.abs() - MAX_TIME_SHIFT).abs() < 0.5 * TIME_SHIFT_STEP,
+        errors_pct: errors(dt)?,
+        worst_abs_error_pct_t_le_3: w,
+    })
 }
 
 /// The simulated Z at `tr` by linear interpolation between the snapshots that bracket it.

@@ -42,6 +42,17 @@ fn dam_case(a: f64, depth: f64, dp: f64, duration: f64, snapshot_rate: f64) -> V
 /// Write a dam-break log whose front (largest x of fluid within 2 dp of the bed) is a·z_known(T).
 /// Decoys that must not count: fluid above the bed band reaching further, and wall particles.
 fn write_dam_log(path: &Path, depth: f64, snapshot_rate: f64) {
+    write_dam_log_with(path, depth, snapshot_rate, z_known)
+}
+
+/// Martin & Moyce's Z(T), linear between their points and beyond them.
+fn z_martin_moyce(big_t: f64) -> f64 {
+    let i = MM.partition_point(|p| p.0 <= big_t).clamp(1, MM.len() - 1);
+    let ((t0, z0), (t1, z1)) = (MM[i - 1], MM[i]);
+    z0 + (big_t - t0) * (z1 - z0) / (t1 - t0)
+}
+
+fn write_dam_log_with(path: &Path, depth: f64, snapshot_rate: f64, z_of: fn(f64) -> f64) {
     let (a, dp, duration) = (0.1, 0.004, 0.25);
     let scale = (2.0 * G / a).sqrt();
     let mut w = LogWriter::create(path);
@@ -51,7 +62,7 @@ fn write_dam_log(path: &Path, depth: f64, snapshot_rate: f64) {
     let n = (duration * snapshot_rate).round() as usize;
     for i in 0..=n {
         let t = i as f64 / snapshot_rate;
-        let front = a * z_known(t * scale);
+        let front = a * z_of(t * scale);
         let mut pts = Vec::new();
         // A thin layer on the bed up to the front, and a thicker body behind it.
         let nx = 60;
@@ -73,6 +84,51 @@ fn write_dam_log(path: &Path, depth: f64, snapshot_rate: f64) {
     }
     w.run("finished", duration);
     w.finish();
+}
+
+#[test]
+fn the_fitted_time_shift_finds_a_front_that_leads_and_stops_at_its_bound() {
+    // A front that is Martin & Moyce's 0.2 earlier in T: one shift of ΔT = 0.2 fits it. The
+    // snapshots come at 1 kHz (ΔT = 0.014 apart), so interpolating across the kinks of the
+    // piecewise-linear reference leaves well under 0.1 %.
+    fn leads_by_0_2(t: f64) -> f64 {
+        z_martin_moyce(t + 0.2)
+    }
+    fn leads_by_0_5(t: f64) -> f64 {
+        z_martin_moyce(t + 0.5)
+    }
+    let dir = scratch("dam_break_shift");
+    let log = dir.join("dam.mcap");
+    write_dam_log_with(&log, 0.2, 1000.0, leads_by_0_2);
+    let r = report_json(&log, &[]);
+    let d = &r["dam_break"];
+    assert!(
+        d["time_shift_reason"].is_null(),
+        "{}",
+        d["time_shift_reason"]
+    );
+    let f = &d["time_shift"];
+    let dt = f["dT"].as_f64().unwrap();
+    let w = f["worst_abs_error_pct_t_le_3"].as_f64().unwrap();
+    eprintln!(
+        "leads by 0.2: ΔT {dt}, worst {w} %, unshifted {}",
+        d["worst_abs_error_pct_t_le_3"]
+    );
+    assert!((dt - 0.2).abs() < 0.002, "ΔT {dt}");
+    assert!(w < 0.1, "worst after the shift {w} %");
+    assert!(d["worst_abs_error_pct_t_le_3"].as_f64().unwrap() > 5.0);
+    assert_eq!(f["at_bound"], false);
+    assert_eq!(f["errors_pct"].as_array().unwrap().len(), MM.len());
+
+    // 0.5 ahead: the shift stops at +0.3 and says so; what is left is the rest of the lead.
+    write_dam_log_with(&log, 0.2, 1000.0, leads_by_0_5);
+    let r = report_json(&log, &[]);
+    let f = &r["dam_break"]["time_shift"];
+    assert_eq!(f["dT"].as_f64().unwrap(), 0.3);
+    assert_eq!(f["at_bound"], true);
+    assert!(f["worst_abs_error_pct_t_le_3"].as_f64().unwrap() > 3.0);
+    let out = stdout(&analyze(&["report", log.to_str().unwrap()]));
+    assert!(out.contains("ΔT = +0.300 (at its bound)"), "{out}");
 }
 
 #[test]

@@ -228,4 +228,15 @@ fn dam_break_table(s: &mut String, d: &DamBreakOut) {
     if let Some(e) = &d.worst_reason {
         let _ = writeln!(s, "  ({e})");
     }
+    let _ = match (&d.time_shift, &d.time_shift_reason) {
+        (Some(f), _) => writeln!(
+            s,
+            "  after one fitted time shift ΔT = {:+.3}{}: worst |error| {:.2} % for T ≤ 3",
+            f.dt,
+            if f.at_bound { " (at its bound)" } else { "" },
+            f.worst_abs_error_pct_t_le_3
+        ),
+        (None, Some(e)) => writeln!(s, "  time shift: - ({e})"),
+        _ => Ok(()),
+    };
 }
