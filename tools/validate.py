@@ -92,10 +92,12 @@ def finished(path):
         return False
 
 
-def run(case_path, scheme, dp, out, reuse):
+def run(case_path, scheme, dp, out, reuse, duration=None):
     if reuse and finished(out):
         return None
     cmd = [WAVETANK, "run", case_path, "--set", f"scheme={scheme}", "--dp", repr(dp), "--out", out, "--force", "--quiet"]
+    if duration is not None:
+        cmd += ["--duration", repr(duration)]
     t0 = time.time()
     p = subprocess.run(cmd, capture_output=True, text=True)
     wall = time.time() - t0
@@ -150,30 +152,31 @@ def analyse_rest(log):
     bed = sum(r["p"] + rho0 * g * r["y"] for r in bottom) / len(bottom)
     vmax = max(m["max_speed"] for m in ch["/solver"] if m["t"] >= case["duration"] - 1e-9)
     rms = math.sqrt(sum((r["p"] - rho0 * g * (hf - r["y"])) ** 2 for r in fluid) / len(fluid))
-    return {"bed_error_pct": 100 * (bed / (rho0 * g * hf) - 1), "vmax_over_sqrt_gh": vmax / math.sqrt(g * h),
-            "pressure_rms_pct": 100 * rms / (rho0 * g * hf), "filled_depth": hf,
-            "t": ch["/solver"][-1]["t"]}
+    out = {"bed_error_pct": 100 * (bed / (rho0 * g * hf) - 1), "vmax_over_sqrt_gh": vmax / math.sqrt(g * h),
+           "pressure_rms_pct": 100 * rms / (rho0 * g * hf), "filled_depth": hf,
+           "t": ch["/solver"][-1]["t"], "duration": case["duration"],
+           # Issue 13's rest targets over a 10 s run: the largest max_speed of every /solver
+           # message from 5 s on, and the highest fluid particle against the still water.
+           "top_above_still_dp": (max(r["y"] for r in fluid) - hf) / dp}
+    late = [m["max_speed"] for m in ch["/solver"] if m["t"] >= 5.0 - 1e-9]
+    if case["duration"] > 5.0 and late:
+        out["vmax_after_5_over_sqrt_gh"] = max(late) / math.sqrt(g * h)
+    return out
 
 
 def analyse_dam(log):
-    case, ch = read_log(log, ["/particles"])
-    a, g, dp = case["tank"]["water_length"], case["physics"]["gravity"], case["resolution"]["dp"]
-    scale = math.sqrt(2 * g / a)
-    series = []
-    for m in ch["/particles"]:
-        t = m["timestamp"]["sec"] + 1e-9 * m["timestamp"]["nsec"]
-        xs = [r["x"] for r in cloud(m) if r["kind"] == 0 and r["y"] < 2 * dp]
-        series.append((t * scale, max(xs) / a))
-    rows = []
-    for T, Z in MARTIN_MOYCE:
-        for (ta, za), (tb, zb) in zip(series, series[1:]):
-            if ta <= T <= tb:
-                zs = za + (zb - za) * (T - ta) / (tb - ta)
-                rows.append({"T": T, "Z_ref": Z, "Z": zs, "error_pct": 100 * (zs / Z - 1)})
-                break
-    return {"rows": rows,
-            "worst_T25": max((abs(r["error_pct"]) for r in rows if r["T"] <= 2.5), default=None),
-            "worst_T3": max((abs(r["error_pct"]) for r in rows if r["T"] <= 3.0), default=None)}
+    """The analyzer's front against Martin & Moyce, unshifted and after its fitted time shift."""
+    p = subprocess.run([ANALYZE, "report", log, "--json"], capture_output=True, text=True)
+    if not p.stdout.strip().startswith("{"):
+        return {"rows": [], "worst_T25": None, "worst_T3": None, "error": p.stderr}
+    d = json.loads(p.stdout)["dam_break"]
+    rows = [{"T": q["T"], "Z_ref": q["z_ref"], "Z": q["z_sim"], "error_pct": q["error_pct"]}
+            for q in d["points"] if q["z_sim"] is not None]
+    shift = d.get("time_shift") or {}
+    return {"rows": rows, "worst_T25": d["worst_abs_error_pct_t_le_2_5"],
+            "worst_T3": d["worst_abs_error_pct_t_le_3"], "shift_dT": shift.get("dT"),
+            "shift_at_bound": shift.get("at_bound"),
+            "worst_T3_shifted": shift.get("worst_abs_error_pct_t_le_3")}
 
 
 def fmt(v, spec="{:+.2f}"):
@@ -186,6 +189,9 @@ def main():
     ap.add_argument("--schemes", nargs="*", default=["modern", "paper"])
     ap.add_argument("--resolutions", nargs="*", default=["suite", "coarse"])
     ap.add_argument("--reuse", action="store_true")
+    ap.add_argument("--rest-duration", type=float,
+                    help="run the tank at rest this long (s) instead of its case's 5 s; issue 13's targets "
+                         "take 10, and then max |v| from 5 s to the end is reported too")
     ap.add_argument("--out", default=os.path.join(ROOT, "docs", "validation.md"))
     ap.add_argument("--report-only", action="store_true", help="rewrite the markdown from docs/validation/*.json")
     ap.add_argument("--ci", action="store_true",
@@ -197,6 +203,7 @@ def main():
         args.schemes = ["modern"]
         args.resolutions = ["coarse"]
         args.reuse = False
+        args.rest_duration = None
     # One JSON file per run beside its log, so several invocations can run side by side.
     # Logs go to runs/validation/ (git-ignored); each run's numbers (its analysis as JSON, a few
     # kB) to docs/validation/, committed, so the tables can be rewritten without the logs.
@@ -224,7 +231,8 @@ def main():
                 dp = base["resolution"]["dp"] * (2 if res == "coarse" else 1)
                 log = os.path.join(logs, f"{name}-{scheme}-{res}.mcap")
                 print(f"== {name} {scheme} {res} (dp = {dp:g} m)", flush=True)
-                info = run(path, scheme, dp, log, args.reuse)
+                info = run(path, scheme, dp, log, args.reuse,
+                           args.rest_duration if name == "rest" else None)
                 if info is None:  # reused log: keep its recorded run time
                     old = [r for r in results if key(r) == (name, scheme, res)]
                     info = {k: old[0][k] for k in ("wall_s", "exit", "stderr") if old and k in old[0]}
@@ -341,6 +349,9 @@ def targets(results):
     if r and r["dam"]["worst_T3"] is not None:
         w = r["dam"]["worst_T3"]
         L.append(f"| dam break front within 5 % of Martin & Moyce, T ≤ 3 | dam_break | {r['dp']:g} | {w:.1f} % | {'yes' if w <= 5 else '**no**'} |")
+        ws = r["dam"].get("worst_T3_shifted")
+        if ws is not None:
+            L.append(f"| the same after one time shift, ΔT = {r['dam']['shift_dT']:+.3f} | dam_break | {r['dp']:g} | {ws:.1f} % | {'yes' if ws <= 5 else '**no**'} |")
     # Observed order of convergence of the first gauge's height error.
     L += ["", "Observed order of the height error at the first gauge, p = log2(|e(2·dp)| / |e(dp)|):", ""]
     for case in sorted({r["case"] for r in results if r["case"].startswith("flap")}):
@@ -350,6 +361,60 @@ def targets(results):
                 ef, ec = flap_summary(rs["suite"])["h_first"], flap_summary(rs["coarse"])["h_first"]
                 if ef and ec:
                     L.append(f"- {case}, {scheme}: {ec:+.2f} % → {ef:+.2f} %, p = {math.log2(abs(ec) / abs(ef)):.2f}")
+    return L + [""]
+
+
+def consistent_targets(results):
+    """Issue 13's targets for the consistent preset, at the finest resolution run of each case."""
+    scheme = "consistent"
+    rs_of = lambda case: [r for r in results if r["case"] == case and r["scheme"] == scheme
+                          and ("report" in r or "rest" in r or "dam" in r)]
+    if not any(rs_of(c) for c in {r["case"] for r in results}):
+        return []
+    L = ["## Targets (consistent preset, finest resolution run)", "",
+         "| target | case | dp (m) | measured | met |", "|---|---|---|---|---|"]
+    row = lambda name, case, r, v, ok, spec: L.append(
+        f"| {name} | {case} | {r['dp']:g} | {fmt(v, spec)} | {'–' if v is None else ('yes' if ok(v) else '**no**')} |")
+    for case in sorted({r["case"] for r in results if r["case"].startswith("flap")}):
+        rs = rs_of(case)
+        if not rs:
+            continue
+        r = min(rs, key=lambda r: r["dp"])
+        f, rep = flap_summary(r), r["report"]
+        decay = f["decay"]
+        if case.startswith("flap_long"):
+            row("height decay over the first 5 λ ≤ 5 %", case, r, None if decay is None else 5 * decay, lambda v: v <= 5, "{:.1f} %")
+            continue
+        if case == "flap_kh0_5":
+            row("height decay (reported, not targeted)", case, r, decay, lambda v: True, "{:.2f} %/λ")
+            continue
+        limit = 1.0 if case == "flap_kh1_0" else 1.5
+        row(f"height decay ≤ {limit:g} %/λ", case, r, decay, lambda v: v <= limit, "{:.2f} %/λ")
+        row("H at 2.5 h within 3 % of Eq. 15", case, r, f["h_first"], lambda v: abs(v) <= 3, "{:+.2f} %")
+        row("period within 0.5 % (worst gauge)", case, r, f["t_worst"], lambda v: abs(v) <= 0.5, "{:+.2f} %")
+        wl3 = (rep.get("wavelength") or {}).get("error_stokes3_pct")
+        row("wavelength within 1 % of Stokes 3", case, r, wl3, lambda v: abs(v) <= 1, "{:+.2f} %")
+        made = (rep.get("energy") or {}).get("after_ramp_max_created_pct_of_flap_work")
+        row("no energy created after the ramp (≤ 1 % of the flap work)", case, r, made, lambda v: v <= 1, "{:.2f} %")
+        both = {x["res"]: x for x in rs}
+        if case == "flap_kh1_0" and "suite" in both and "coarse" in both:
+            dc, ds = flap_summary(both["coarse"])["decay"], flap_summary(both["suite"])["decay"]
+            if dc and ds and dc > 0 and ds > 0:
+                L.append(f"| the decay falls from 2·dp to dp | {case} | {both['coarse']['dp']:g} → {r['dp']:g} | "
+                         f"{dc:.2f} → {ds:.2f} %/λ, order {math.log2(dc / ds):.2f} | {'yes' if ds < dc else '**no**'} |")
+    rs = rs_of("rest")
+    if rs:
+        r = min(rs, key=lambda r: r["dp"])
+        s = r["rest"]
+        row(f"rest tank ({s.get('duration', 5):g} s): bed pressure within 1 %", "rest", r, s["bed_error_pct"], lambda v: abs(v) <= 1, "{:+.2f} %")
+        row("rest tank: max |v| from 5 s < 0.01 √(g h)", "rest", r, s.get("vmax_after_5_over_sqrt_gh"), lambda v: v < 0.01, "{:.4f} √(g h)")
+        row("rest tank: no fluid particle more than dp above h", "rest", r, s.get("top_above_still_dp"), lambda v: v <= 1, "{:+.2f} dp")
+    rs = rs_of("dam_break")
+    if rs:
+        r = min(rs, key=lambda r: r["dp"])
+        d = r["dam"]
+        row(f"dam break within 5 % of Martin & Moyce, T ≤ 3, after one shift ΔT = {fmt(d.get('shift_dT'), '{:+.3f}')}",
+            "dam_break", r, d.get("worst_T3_shifted"), lambda v: v <= 5, "{:.1f} %")
     return L + [""]
 
 
@@ -364,6 +429,7 @@ def write_markdown(results, out):
     if os.path.exists(notes):
         L += [open(notes).read().rstrip(), ""]
     L += targets(results)
+    L += consistent_targets(results)
     flap = [r for r in results if "report" in r]
     if flap:
         L += ["## Flap cases", "",
@@ -396,21 +462,29 @@ def write_markdown(results, out):
             L.append("")
     rest = [r for r in results if "rest" in r]
     if rest:
-        L += ["## Tank at rest (5 s)", "", "| scheme | dp (m) | bed pressure err % | pressure RMS vs ρ0 g (h − y), % of ρ0 g h | max |v| / √(g h) |", "|---|---|---|---|---|"]
+        L += ["## Tank at rest", "", "Against the depth the particles filled; max |v| at the end, and over every `/solver` message from 5 s on",
+              "for a run longer than 5 s; the highest fluid particle's centre above the still water, in dp.", "",
+              "| scheme | dp (m) | duration (s) | bed pressure err % | pressure RMS vs ρ0 g (h − y), % of ρ0 g h | max |v| / √(g h) at the end | max |v| / √(g h) from 5 s | top above still water (dp) |",
+              "|---|---|---|---|---|---|---|---|"]
         for r in rest:
             s = r["rest"]
-            L.append(f"| {r['scheme']} | {r['dp']:g} | {fmt(s['bed_error_pct'])} | {fmt(s['pressure_rms_pct'], '{:.2f}')} | {fmt(s['vmax_over_sqrt_gh'], '{:.4f}')} |")
+            L.append(f"| {r['scheme']} | {r['dp']:g} | {fmt(s.get('duration'), '{:g}')} | {fmt(s['bed_error_pct'])} | {fmt(s['pressure_rms_pct'], '{:.2f}')} | {fmt(s['vmax_over_sqrt_gh'], '{:.4f}')}"
+                     + f" | {fmt(s.get('vmax_after_5_over_sqrt_gh'), '{:.4f}')} | {fmt(s.get('top_above_still_dp'), '{:+.2f}')} |")
         L.append("")
     dam = [r for r in results if "dam" in r]
     if dam:
-        L += ["## Dam break against Martin & Moyce (1952), no time shift", "",
-              "| scheme | dp (m) | " + " | ".join(f"T={T}" for T, _ in MARTIN_MOYCE) + " | worst T≤2.5 | worst T≤3 |",
-              "|---|---|" + "---|" * (len(MARTIN_MOYCE) + 2)]
+        L += ["## Dam break against Martin & Moyce (1952)", "",
+              "Errors % with no time shift; the last two columns fit one shift ΔT (|ΔT| ≤ 0.3, the",
+              "analyzer's `time_shift`; * at its bound) and give the worst error left for T ≤ 3.", "",
+              "| scheme | dp (m) | " + " | ".join(f"T={T}" for T, _ in MARTIN_MOYCE) + " | worst T≤2.5 | worst T≤3 | ΔT fitted | worst T≤3 shifted |",
+              "|---|---|" + "---|" * (len(MARTIN_MOYCE) + 4)]
         for r in dam:
             d = r["dam"]
             cells = {row["T"]: fmt(row["error_pct"], "{:+.1f}") for row in d["rows"]}
+            star = "*" if d.get("shift_at_bound") else ""
             L.append(f"| {r['scheme']} | {r['dp']:g} | " + " | ".join(cells.get(T, "–") for T, _ in MARTIN_MOYCE)
-                     + f" | {fmt(d['worst_T25'], '{:.1f}')} | {fmt(d['worst_T3'], '{:.1f}')} |")
+                     + f" | {fmt(d['worst_T25'], '{:.1f}')} | {fmt(d['worst_T3'], '{:.1f}')}"
+                     + f" | {fmt(d.get('shift_dT'), '{:+.3f}')}{star} | {fmt(d.get('worst_T3_shifted'), '{:.1f}')} |")
         L.append("")
     os.makedirs(os.path.dirname(out), exist_ok=True)
     open(out, "w").write("\n".join(L) + "\n")
