@@ -10,7 +10,7 @@ each run's numbers go to docs/validation/NAME-SCHEME-RES.json, committed, from w
 target/release (and skips the build).
 
 usage: tools/validate.py [--cases NAME ...] [--schemes modern paper] [--resolutions suite coarse]
-                         [--reuse] [--out docs/validation.md]
+                         [--reuse] [--rest-duration S] [--set K=V --variant NAME] [--out docs/validation.md]
 
 Reading the particle snapshots needs the official `mcap` Python package; without it the script
 re-runs itself inside runs/.venv after installing it there.
@@ -92,10 +92,12 @@ def finished(path):
         return False
 
 
-def run(case_path, scheme, dp, out, reuse, duration=None):
+def run(case_path, scheme, dp, out, reuse, duration=None, sets=()):
     if reuse and finished(out):
         return None
     cmd = [WAVETANK, "run", case_path, "--set", f"scheme={scheme}", "--dp", repr(dp), "--out", out, "--force", "--quiet"]
+    for s in sets:
+        cmd += ["--set", s]
     if duration is not None:
         cmd += ["--duration", repr(duration)]
     t0 = time.time()
@@ -189,6 +191,9 @@ def main():
     ap.add_argument("--schemes", nargs="*", default=["modern", "paper"])
     ap.add_argument("--resolutions", nargs="*", default=["suite", "coarse"])
     ap.add_argument("--reuse", action="store_true")
+    ap.add_argument("--set", action="append", default=[], metavar="KEY.PATH=VALUE",
+                    help="a case override for every run (as `wavetank run --set`); needs --variant")
+    ap.add_argument("--variant", help="name of the --set variant: its runs are recorded as SCHEME:VARIANT")
     ap.add_argument("--rest-duration", type=float,
                     help="run the tank at rest this long (s) instead of its case's 5 s; issue 13's targets "
                          "take 10, and then max |v| from 5 s to the end is reported too")
@@ -204,6 +209,9 @@ def main():
         args.resolutions = ["coarse"]
         args.reuse = False
         args.rest_duration = None
+        args.set, args.variant = [], None
+    if bool(args.set) != bool(args.variant):
+        ap.error("--set and --variant go together: a variant's runs must not pass for the preset's")
     # One JSON file per run beside its log, so several invocations can run side by side.
     # Logs go to runs/validation/ (git-ignored); each run's numbers (its analysis as JSON, a few
     # kB) to docs/validation/, committed, so the tables can be rewritten without the logs.
@@ -226,16 +234,19 @@ def main():
     for name in names:
         path = os.path.join(vdir, name + ".json")
         base = json.load(open(path))
-        for scheme in args.schemes:
+        for preset in args.schemes:
+            scheme = f"{preset}:{args.variant}" if args.variant else preset
             for res in args.resolutions:
                 dp = base["resolution"]["dp"] * (2 if res == "coarse" else 1)
                 log = os.path.join(logs, f"{name}-{scheme}-{res}.mcap")
                 print(f"== {name} {scheme} {res} (dp = {dp:g} m)", flush=True)
-                info = run(path, scheme, dp, log, args.reuse,
-                           args.rest_duration if name == "rest" else None)
+                info = run(path, preset, dp, log, args.reuse,
+                           args.rest_duration if name == "rest" else None, args.set)
                 if info is None:  # reused log: keep its recorded run time
                     old = [r for r in results if key(r) == (name, scheme, res)]
                     info = {k: old[0][k] for k in ("wall_s", "exit", "stderr") if old and k in old[0]}
+                if args.variant:
+                    info["set"] = args.set
                 entry = {"case": name, "scheme": scheme, "res": res, "dp": dp, **info}
                 if not os.path.exists(log):
                     entry["error"] = "no log"
