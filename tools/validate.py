@@ -418,7 +418,7 @@ def consistent_targets(results):
         r = min(rs, key=lambda r: r["dp"])
         s = r["rest"]
         row(f"rest tank ({s.get('duration', 5):g} s): bed pressure within 1 %", "rest", r, s["bed_error_pct"], lambda v: abs(v) <= 1, "{:+.2f} %")
-        row("rest tank: max |v| from 5 s < 0.01 √(g h)", "rest", r, s.get("vmax_after_5_over_sqrt_gh"), lambda v: v < 0.01, "{:.4f} √(g h)")
+        row("rest tank: max \\|v\\| from 5 s < 0.01 √(g h)", "rest", r, s.get("vmax_after_5_over_sqrt_gh"), lambda v: v < 0.01, "{:.4f} √(g h)")
         row("rest tank: no fluid particle more than dp above h", "rest", r, s.get("top_above_still_dp"), lambda v: v <= 1, "{:+.2f} dp")
     rs = rs_of("dam_break")
     if rs:
@@ -475,7 +475,7 @@ def write_markdown(results, out):
     if rest:
         L += ["## Tank at rest", "", "Against the depth the particles filled; max |v| at the end, and over every `/solver` message from 5 s on",
               "for a run longer than 5 s; the highest fluid particle's centre above the still water, in dp.", "",
-              "| scheme | dp (m) | duration (s) | bed pressure err % | pressure RMS vs ρ0 g (h − y), % of ρ0 g h | max |v| / √(g h) at the end | max |v| / √(g h) from 5 s | top above still water (dp) |",
+              "| scheme | dp (m) | duration (s) | bed pressure err % | pressure RMS vs ρ0 g (h − y), % of ρ0 g h | max \\|v\\| / √(g h) at the end | max \\|v\\| / √(g h) from 5 s | top above still water (dp) |",
               "|---|---|---|---|---|---|---|---|"]
         for r in rest:
             s = r["rest"]
