@@ -176,6 +176,8 @@ pub struct ReflectionOut {
 #[derive(Debug, Clone, Default, Serialize)]
 pub struct DecayOut {
     pub pct_per_wavelength: Option<f64>,
+    /// Its standard error from the gauges' scatter about the fitted line (three gauges or more).
+    pub pct_per_wavelength_stderr: Option<f64>,
     pub gauges: Vec<String>,
     pub reason: Option<String>,
 }

@@ -133,8 +133,9 @@ pub fn table(r: &Report) -> String {
     let _ = match &r.decay.reason {
         None => writeln!(
             s,
-            "height decay: {} % per wavelength",
-            fmt(r.decay.pct_per_wavelength, 2)
+            "height decay: {} % per wavelength (standard error {})",
+            fmt(r.decay.pct_per_wavelength, 2),
+            fmt(r.decay.pct_per_wavelength_stderr, 2)
         ),
         Some(e) => writeln!(s, "height decay: - ({e})"),
     };
