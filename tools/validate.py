@@ -444,7 +444,7 @@ def write_markdown(results, out):
     flap = [r for r in results if "report" in r]
     if flap:
         L += ["## Flap cases", "",
-              "| case | scheme | dp (m) | run (s) | H err first gauge % | H err worst % | T err worst % | λ err % | λ err vs Stokes 3 % (Ursell) | decay %/λ | reflection | dissipated % |",
+              "| case | scheme | dp (m) | run (s) | H err first gauge % | H err worst % | T err worst % | λ err % | λ err vs Stokes 3 % (Ursell) | decay %/λ (± standard error) | reflection | dissipated % |",
               "|---|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in flap:
             rep = r["report"]
@@ -457,9 +457,10 @@ def write_markdown(results, out):
             ur = (rep.get("wavelength") or {}).get("ursell_measured")
             stokes = "–" if wl3 is None else f"{fmt(wl3)} ({fmt(ur, '{:.1f}')})"
             dec = (rep.get("decay") or {}).get("pct_per_wavelength")
+            dec_se = (rep.get("decay") or {}).get("pct_per_wavelength_stderr")
             refl = (rep.get("reflection") or {}).get("coefficient")
             en = (rep.get("energy") or {}).get("dissipated_pct_of_flap_work")
-            L.append(f"| {r['case']} | {r['scheme']} | {r['dp']:g} | {fmt(r.get('wall_s'), '{:.0f}')} | {fmt(first)} | {fmt(worst_h)} | {fmt(worst_t)} | {fmt(wl)} | {stokes} | {fmt(dec)} | {fmt(refl, '{:.3f}')} | {fmt(en, '{:.0f}')} |")
+            L.append(f"| {r['case']} | {r['scheme']} | {r['dp']:g} | {fmt(r.get('wall_s'), '{:.0f}')} | {fmt(first)} | {fmt(worst_h)} | {fmt(worst_t)} | {fmt(wl)} | {stokes} | {fmt(dec)}{'' if dec_se is None else f' ± {dec_se:.2f}'} | {fmt(refl, '{:.3f}')} | {fmt(en, '{:.0f}')} |")
         L.append("")
         for r in flap:
             rep = r["report"]
