@@ -48,8 +48,8 @@ pub struct FrontPoint {
     pub reason: Option<String>,
 }
 
-/// The largest |ΔT| the fitted time shift may take. Martin & Moyce's gate was lifted by hand
-/// and the front's first metres were held back by it; a few tenths of T is the delay the
+/// The largest |ΔT| the fitted time shift may take. Martin & Moyce's column was released by
+/// lifting a gate, which held the front back at the start; a few tenths of T is the delay the
 /// literature fits (issue 13), and a larger one would fit away a real error of the scheme.
 pub const MAX_TIME_SHIFT: f64 = 0.3;
 
