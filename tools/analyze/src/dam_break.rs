@@ -277,21 +277,24 @@ fn fit_time_shift(front: &[FrontSample]) -> Result<TimeShift, String> {
             .collect()
     };
     let worst = |e: &[[f64; 2]]| e.iter().map(|p| p[1].abs()).fold(0.0, f64::max);
+    let at = |dt: f64| {
+        let e = errors(dt).map_err(|e| format!("at ΔT = {dt:+.3}: {e}"))?;
+        Ok::<_, String>((dt, worst(&e), e))
+    };
     let n = (MAX_TIME_SHIFT / TIME_SHIFT_STEP).round() as i64;
-    let mut best: Option<(f64, f64)> = None;
+    let mut best = at(0.0)?;
     // From ΔT = 0 outwards, alternating sides, so that of equal fits the smaller |ΔT| wins.
-    for k in std::iter::once(0).chain((1..=n).flat_map(|k| [k, -k])) {
-        let dt = k as f64 * TIME_SHIFT_STEP;
-        let w = worst(&errors(dt).map_err(|e| format!("at ΔT = {dt:+.3}: {e}"))?);
-        if best.is_none_or(|(_, b)| w < b) {
-            best = Some((dt, w));
+    for k in (1..=n).flat_map(|k| [k, -k]) {
+        let fit = at(k as f64 * TIME_SHIFT_STEP)?;
+        if fit.1 < best.1 {
+            best = fit;
         }
     }
-    let (dt, w) = best.expect("ΔT = 0 is always tried");
+    let (dt, w, errors_pct) = best;
     Ok(TimeShift {
         dt,
         at_bound: (dt.abs() - MAX_TIME_SHIFT).abs() < 0.5 * TIME_SHIFT_STEP,
-        errors_pct: errors(dt)?,
+        errors_pct,
         worst_abs_error_pct_t_le_3: w,
     })
 }
