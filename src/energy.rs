@@ -32,26 +32,29 @@ pub fn measure(
     walls: &TankWalls,
     penalty: Option<&Penalty>,
 ) -> EnergyTerms {
-    // Per-particle terms scattered into id order, then summed sequentially.
-    let mut by_id = vec![[0.0f64; 5]; p.len()];
-    for i in 0..p.len() {
+    // Summed sequentially in id order, through the index of each id: 4 bytes a particle
+    // instead of a copy of every term (this runs beside the step's buffers, at a sample).
+    let mut index_of = vec![0u32; p.len()];
+    for (i, &id) in p.id.iter().enumerate() {
+        index_of[id as usize] = i as u32;
+    }
+    let mut s = [0.0f64; 5];
+    for &i in &index_of {
+        let i = i as usize;
         let m = p.mass[i];
         let spring = penalty.map_or(0.0, |pen| {
             pen.contact(walls, p.x[i], p.y[i], p.vx[i], p.vy[i])
                 .energy_per_mass
         });
-        by_id[p.id[i] as usize] = [
+        let row = [
             0.5 * m * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i]),
             m * gravity * p.y[i],
             m * eos.internal_energy(p.rho[i]),
             m * spring,
             m,
         ];
+        s.iter_mut().zip(row).for_each(|(a, v)| *a += v);
     }
-    let s = by_id.iter().fold([0.0f64; 5], |mut acc, row| {
-        acc.iter_mut().zip(row).for_each(|(a, v)| *a += v);
-        acc
-    });
     EnergyTerms {
         kinetic: s[0],
         potential_abs: s[1],

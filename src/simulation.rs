@@ -85,8 +85,6 @@ pub struct Simulation {
     grid: CellGrid,
     grid_current: bool,
     rates: Vec<Rate>,
-    /// Rates evaluated for a sample only (never fed back into the state).
-    sample_rates: Vec<Rate>,
     pressure: Vec<f64>,
     p_over_rho2: Vec<f64>,
     diffused: Vec<f64>,
@@ -215,7 +213,6 @@ impl Simulation {
             grid,
             grid_current: false,
             rates: Vec::new(),
-            sample_rates: Vec::new(),
             pressure: Vec::new(),
             p_over_rho2: Vec::new(),
             diffused: Vec::new(),
@@ -276,12 +273,17 @@ impl Simulation {
     /// the run, and return the moment of the water on the flap about the hinge, N·m per m.
     /// The wall particles are left placed and extrapolated at the current state too, so what a
     /// snapshot shows of them does not depend on which other channels were sampled.
+    ///
+    /// The scratch rates and the packed copy of the fluid are freed before it returns: the next
+    /// step's evaluation packs the fluid afresh anyway, and a snapshot, which is encoded right
+    /// after this, is the largest allocation a run makes besides them (about 48 bytes a
+    /// particle, against 72 for the packed copy and 32 for the rates). Freed, the run's peak
+    /// memory is that of a step instead of a step's buffers plus a snapshot.
     pub fn sample_state(&mut self) -> f64 {
-        let mut rates = std::mem::take(&mut self.sample_rates);
+        let mut rates = Vec::new();
         self.evaluate(self.t, &mut rates, false);
-        let moment = rates.iter().map(|r| r.flap_moment).sum();
-        self.sample_rates = rates;
-        moment
+        self.packed = Vec::new();
+        rates.iter().map(|r| r.flap_moment).sum()
     }
 
     /// The neighbour grid binned at the current positions, with the particles it indexes.
