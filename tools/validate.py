@@ -163,6 +163,12 @@ def analyse_rest(log):
     late = [m["max_speed"] for m in ch["/solver"] if m["t"] >= 5.0 - 1e-9]
     if case["duration"] > 5.0 and late:
         out["vmax_after_5_over_sqrt_gh"] = max(late) / math.sqrt(g * h)
+    # The analyzer's running check: the most energy gained from nothing between two samples.
+    p = subprocess.run([ANALYZE, "report", log, "--json"], capture_output=True, text=True)
+    if p.stdout.strip().startswith("{"):
+        energy = json.loads(p.stdout).get("energy") or {}
+        out["energy_max_created"] = energy.get("max_created")
+        out["energy_max_created_span"] = energy.get("max_created_span")
     return out
 
 
@@ -475,13 +481,15 @@ def write_markdown(results, out):
     rest = [r for r in results if "rest" in r]
     if rest:
         L += ["## Tank at rest", "", "Against the depth the particles filled; max |v| at the end, and over every `/solver` message from 5 s on",
-              "for a run longer than 5 s; the highest fluid particle's centre above the still water, in dp.", "",
-              "| scheme | dp (m) | duration (s) | bed pressure err % | pressure RMS vs ρ0 g (h − y), % of ρ0 g h | max \\|v\\| / √(g h) at the end | max \\|v\\| / √(g h) from 5 s | top above still water (dp) |",
-              "|---|---|---|---|---|---|---|---|"]
+              "for a run longer than 5 s; the highest fluid particle's centre above the still water, in dp; the most",
+              "energy gained from nothing between two `/energy` samples (the analyzer's `energy.max_created`).", "",
+              "| scheme | dp (m) | duration (s) | bed pressure err % | pressure RMS vs ρ0 g (h − y), % of ρ0 g h | max \\|v\\| / √(g h) at the end | max \\|v\\| / √(g h) from 5 s | top above still water (dp) | energy gained from nothing (J/m) |",
+              "|---|---|---|---|---|---|---|---|---|"]
         for r in rest:
             s = r["rest"]
             L.append(f"| {r['scheme']} | {r['dp']:g} | {fmt(s.get('duration'), '{:g}')} | {fmt(s['bed_error_pct'])} | {fmt(s['pressure_rms_pct'], '{:.2f}')} | {fmt(s['vmax_over_sqrt_gh'], '{:.4f}')}"
-                     + f" | {fmt(s.get('vmax_after_5_over_sqrt_gh'), '{:.4f}')} | {fmt(s.get('top_above_still_dp'), '{:+.2f}')} |")
+                     + f" | {fmt(s.get('vmax_after_5_over_sqrt_gh'), '{:.4f}')} | {fmt(s.get('top_above_still_dp'), '{:+.2f}')}"
+                     + f" | {fmt(s.get('energy_max_created'), '{:.5f}')} |")
         L.append("")
     dam = [r for r in results if "dam" in r]
     if dam:

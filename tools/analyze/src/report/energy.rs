@@ -80,6 +80,30 @@ fn most_created(v: &[Energy], t0: f64, t1: f64) -> (f64, f64) {
         .fold((0.0, t0), |best, c| if c.0 > best.0 { c } else { best })
 }
 
+/// The largest energy the water gained that no flap work paid for, over any stretch of the
+/// record: max over samples s < t of (total − flap_work)(t) − (total − flap_work)(s), with s
+/// and t. A scheme that only dissipates keeps total − flap_work from rising, so this is 0 for
+/// it. It is the running check for a case without a wavemaker (a tank at rest, a dam break):
+/// the energy the scheme made from nothing, which a net budget hides behind the start's
+/// settling (the full consistent correction creates energy at rest that way;
+/// docs/validation-notes.md). With a flap, the work swings in and out by far more than the
+/// wave keeps in every period, and the sampled work's error of about 1 % of that swing shows
+/// as a gain over a tenth of a second; there [`most_created`] over whole periods is the check.
+fn largest_unpaid_gain(v: &[Energy]) -> (f64, f64, f64) {
+    let mut low = (v[0].total - v[0].flap_work, v[0].t);
+    let mut best = (0.0, v[0].t, v[0].t);
+    for e in &v[1..] {
+        let x = e.total - e.flap_work;
+        if x - low.0 > best.0 {
+            best = (x - low.0, low.1, e.t);
+        }
+        if x < low.0 {
+            low = (x, e.t);
+        }
+    }
+    best
+}
+
 /// The `/energy` budget (whole record and after the ramp) and the flap work from `/flap`'s
 /// power; also the `/energy` series for the figure.
 pub(super) fn analyse(log: &Log, flap: Option<case_info::Flap>) -> (EnergyOut, Vec<Energy>) {
@@ -105,6 +129,15 @@ pub(super) fn analyse(log: &Log, flap: Option<case_info::Flap>) -> (EnergyOut, V
                 out.mass_initial = Some(a.mass);
                 out.mass_final = Some(b.mass);
                 out.mass_drift_pct = (a.mass != 0.0).then(|| 100.0 * (b.mass - a.mass) / a.mass);
+                if flap.is_none() {
+                    let (gain, from, to) = largest_unpaid_gain(&v);
+                    out.max_created = Some(gain);
+                    out.max_created_span = Some([from, to]);
+                } else {
+                    out.max_created_reason = Some(
+                        "the case has a wavemaker, whose work swings through every period: see after_ramp_max_created".into(),
+                    );
+                }
                 after_ramp_budget(&mut out, &v, flap);
                 series = v;
             }
@@ -155,6 +188,47 @@ mod tests {
                 }
             })
             .collect()
+    }
+
+    /// A tank at rest (no flap work) that settles from 1.0 to 0.8 J/m by 2 s, then gains
+    /// `gain` J/m by 9 s and loses a little again.
+    fn rest_record(gain: f64) -> Vec<Energy> {
+        (0..=200)
+            .map(|n| {
+                let t = n as f64 * 0.05;
+                let settle = 0.8 + 0.2 * (-(t / 0.5)).exp();
+                let rise = if t > 2.0 {
+                    gain * (t.min(9.0) - 2.0) / 7.0
+                } else {
+                    0.0
+                };
+                let total = settle + rise - 0.001 * (t - 9.0).max(0.0);
+                Energy {
+                    t,
+                    kinetic: 0.0,
+                    potential: 0.0,
+                    internal: total,
+                    wall: 0.0,
+                    flap_work: 0.0,
+                    total,
+                    mass: 1.0,
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn energy_gained_at_rest_after_settling_is_found_though_the_net_change_is_a_loss() {
+        let (gain, from, to) = largest_unpaid_gain(&rest_record(0.05));
+        // The settling's own tail still falls after 2 s, so the low point is a little later.
+        assert!((gain - 0.05).abs() < 0.005, "gain {gain}");
+        assert!((2.0..=2.6).contains(&from), "from {from}");
+        assert!((to - 9.0).abs() < 0.051, "to {to}");
+        let (none, ..) = largest_unpaid_gain(&rest_record(0.0));
+        assert_eq!(none, 0.0);
+        // A flap paying for every joule the water gains is no creation.
+        let (paid, ..) = largest_unpaid_gain(&record(|_| 0.0));
+        assert_eq!(paid, 0.0);
     }
 
     #[test]

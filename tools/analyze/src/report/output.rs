@@ -193,6 +193,12 @@ pub struct EnergyOut {
     pub mass_initial: Option<f64>,
     pub mass_final: Option<f64>,
     pub mass_drift_pct: Option<f64>,
+    /// For a case without a wavemaker: the largest gain of the water's energy between any two
+    /// `/energy` samples of the record (J/m; 0 for a scheme that only dissipates), and those
+    /// samples' times; null with `max_created_reason` for a flap case.
+    pub max_created: Option<f64>,
+    pub max_created_span: Option<[f64; 2]>,
+    pub max_created_reason: Option<String>,
     pub reason: Option<String>,
     pub flap_mean_power: Option<f64>,
     pub flap_work_from_power: Option<f64>,

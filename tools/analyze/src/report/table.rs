@@ -143,12 +143,17 @@ pub fn table(r: &Report) -> String {
     let _ = match &e.reason {
         None => writeln!(
             s,
-            "energy: flap work {} J/m, Δtotal {} J/m, dissipated {} J/m ({} %), mass drift {} %",
+            "energy: flap work {} J/m, Δtotal {} J/m, dissipated {} J/m ({} %), mass drift {} %; most gained from nothing {} J/m ({})",
             fmt(e.flap_work, 5),
             fmt(e.total_change, 5),
             fmt(e.dissipated, 5),
             fmt(e.dissipated_pct_of_flap_work, 2),
-            fmt(e.mass_drift_pct, 4)
+            fmt(e.mass_drift_pct, 4),
+            fmt(e.max_created, 5),
+            e.max_created_span.map_or_else(
+                || e.max_created_reason.clone().unwrap_or_default(),
+                |w| format!("{:.3}-{:.3} s", w[0], w[1])
+            )
         ),
         Some(x) => writeln!(s, "energy: - ({x})"),
     };
