@@ -16,8 +16,8 @@ use crate::physics::kernel::{with_kernel, CubicSpline, Kernel, KernelChoice, Wen
 use crate::physics::momentum::PressureForm;
 use crate::physics::penalty::Penalty;
 use crate::physics::rates::{
-    correction_matrices, diffusion_gradients, fluid_rates, near_surface, pack, support_sums,
-    Moments, Neighbour, Own, Rate, Support, Terms, WallTerm,
+    add_filtered_ordering, correction_matrices, diffusion_gradients, fluid_rates, near_surface,
+    pack, support_sums, Moments, Neighbour, Own, Rate, Support, Terms, WallTerm,
 };
 use crate::physics::shifting::{SupportSums, MAX_SHIFT};
 use crate::physics::viscosity::{ArtificialViscosity, LaminarViscosity, ViscousTerm};
@@ -223,6 +223,7 @@ impl Simulation {
             pressure_form: match ph.pressure_gradient {
                 PressureGradient::Symmetric => PressureForm::Symmetric,
                 PressureGradient::PairAveraged => PressureForm::PairAveraged,
+                PressureGradient::PairAveragedFiltered => PressureForm::PairAveragedFiltered,
                 PressureGradient::Difference => PressureForm::Difference,
             },
             support_sums: Vec::new(),
@@ -412,6 +413,13 @@ impl Simulation {
             };
             fluid_rates(&terms, grid, packed, p, own, out, &mut self.moments)
         });
+        if self.pressure_form == PressureForm::PairAveragedFiltered {
+            let (grid, p, packed, sums) =
+                (&self.grid, &self.particles, &self.packed, &self.moments);
+            with_kernel!(self.kernel, |k| add_filtered_ordering(
+                &k, grid, packed, p, sums, out
+            ));
+        }
         if strength > 0.0 && advancing {
             self.moments
                 .par_iter()

@@ -1,5 +1,5 @@
-//! δ⁺-SPH shifting with the consistent pressure gradients (issue 13; the `consistent` preset
-//! with `physics.shifting` on): what shifting must never break. Its wave and rest-tank targets are measured by
+//! δ⁺-SPH shifting and the consistent pressure gradients (issue 13; the `consistent` preset,
+//! with `physics.shifting` on, and its filtered form): what they must never break. Its wave and rest-tank targets are measured by
 //! `tools/validate.py` (docs/validation-notes.md), not here.
 
 use wavetank::case::Case;
@@ -34,11 +34,22 @@ fn total_energy(sim: &Simulation) -> f64 {
 /// grow (no work enters a tank at rest).
 #[test]
 fn tank_at_rest_keeps_its_mass_and_level_and_gains_no_energy() {
-    // The preset itself (no shifting), and with shifting.
-    for shifting in ["0", "0.25"] {
-        let gradient = format!("pair_averaged, shifting {shifting}");
-        let set = format!("physics.shifting={shifting}");
-        let c = case("rest.json", &["scheme=consistent", &set]);
+    // The preset itself (no shifting), with shifting, and the filtered form with the laminar
+    // viscosity it was measured with.
+    let laminar = r#"physics.viscosity={"kind":"laminar","nu":1e-4}"#;
+    let variants: [(&str, &[&str]); 3] = [
+        ("pair_averaged", &["physics.shifting=0"]),
+        ("pair_averaged, shifting 0.25", &["physics.shifting=0.25"]),
+        (
+            "pair_averaged_filtered",
+            &["physics.pressure_gradient=pair_averaged_filtered", laminar],
+        ),
+    ];
+    for (gradient, sets) in variants {
+        let sets: Vec<&str> = std::iter::once("scheme=consistent")
+            .chain(sets.iter().copied())
+            .collect();
+        let c = case("rest.json", &sets);
         let mut sim = Simulation::new(&c).unwrap();
         let mass0 = sim.particles.total_mass();
         let e0 = total_energy(&sim);
@@ -71,7 +82,7 @@ fn tank_at_rest_keeps_its_mass_and_level_and_gains_no_energy() {
 /// a flap case is the same bits with one thread as with two.
 #[test]
 fn same_state_whatever_the_threads() {
-    for gradient in ["pair_averaged", "difference"] {
+    for gradient in ["pair_averaged", "pair_averaged_filtered", "difference"] {
         let set = format!("physics.pressure_gradient={gradient}");
         let c = case(
             "quickstart.json",

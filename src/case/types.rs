@@ -192,6 +192,9 @@ pub enum PressureGradient {
     Symmetric,
     /// Eq. (12) with inv((A_i + A_j)/2) between interior particles.
     PairAveraged,
+    /// The pair-averaged correction in full, in the continuity equation as well, with the
+    /// high-passed remainder of Eq. (12) as its ordering term.
+    PairAveragedFiltered,
     /// A_i⁻¹ Σ V_j (p_j − p_i) ∇W / ρ_i for interior particles, Eq. (12) elsewhere.
     Difference,
 }

@@ -46,10 +46,10 @@ pub const FULL_SUPPORT_DET: f64 = 0.9;
 /// needed the same: strength 0.75 kept the tank at rest, 1 did not.
 pub const PAIR_CORRECTION_STRENGTH: f64 = 0.75;
 
-/// ∇W moved [`PAIR_CORRECTION_STRENGTH`] of the way to the pair-corrected gradient `b` ∇W.
+/// ∇W moved the fraction `s` of the way to the pair-corrected gradient `b` ∇W
+/// ([`PAIR_CORRECTION_STRENGTH`] for the pair-averaged form, 1 for the filtered one).
 #[inline(always)]
-pub fn pair_corrected(b: [f64; 3], grad: (f64, f64)) -> (f64, f64) {
-    let s = PAIR_CORRECTION_STRENGTH;
+pub fn pair_corrected(b: [f64; 3], grad: (f64, f64), s: f64) -> (f64, f64) {
     let bg = apply(b, grad);
     (grad.0 + s * (bg.0 - grad.0), grad.1 + s * (bg.1 - grad.1))
 }
@@ -64,6 +64,34 @@ pub enum PressureForm {
     /// 2511.10064), taken [`PAIR_CORRECTION_STRENGTH`] of the way from ∇W to the corrected
     /// gradient: pair forces stay equal and opposite.
     PairAveraged,
+    /// The pair-averaged correction at full strength, used in the continuity equation as well
+    /// (Eq. 11 with the same pair gradient G_ij = inv((A_i + A_j)/2) ∇_i W_ij), with an ordering
+    /// term: the high-passed remainder of Eq. (12).
+    ///
+    /// Why each part. At full strength the correction has no ordering term, and paired with
+    /// the plain ∇W in the continuity equation it creates energy: on the tank at rest the total
+    /// energy rises by 0.027 J/m over 16 s (docs/validation-notes.md, 22 Dec). With the same G_ij
+    /// in both equations the pair is compatible: the pressure forces' work is exactly the
+    /// internal energy's change, Σ_i m_i p_i/ρ_i² Dρ_i/Dt = −Σ_i m_i v_i·(pressure part of
+    /// Dv_i/Dt), for any G_ij odd in i and j. It then creates none, but nothing resists the
+    /// particles crowding, which the corrected divergence does not see, and gravity packs them
+    /// (the potential energy falls steadily). The plain Eq. (12) resists crowding through the
+    /// remainder R_i = Σ_j m_j (p_i/ρ_i² + p_j/ρ_j²) (∇_i W_ij − G_ij), the part the
+    /// correction removes; but R_i also answers the smooth strain a wave puts on the
+    /// arrangement, and that answer is what the correction gains on the waves' decay. The two
+    /// have different scales: a wave's strain varies over a wavelength, the disorder over a
+    /// particle. So the ordering term is R_i less its kernel average,
+    /// R_i − Σ_j V_j W_ij R_j / Σ_j V_j W_ij (j over the fluid, i included), which keeps the
+    /// particle-scale part and drops what varies smoothly (a field varying over a length L
+    /// keeps a share of order (h/L)²). Pair forces of R are equal and opposite; its average
+    /// is not, so total momentum is conserved to the filter's error.
+    ///
+    /// Measured (22 Dec, with ν = 1e-4 m²/s laminar viscosity): the suite's tank at rest
+    /// settles (max |v| 0.0094 √(g h) from 5 to 10 s, no energy created), and flap kh 1.0 at
+    /// 2·dp loses 1.57 ± 0.25 % of its height per wavelength against the pair-averaged form's
+    /// 2.39. Not from a paper: the filter is this project's; the remainder is Eq. (12)'s
+    /// zeroth-order error term, which Bonet & Lok (1999) and every corrected form remove.
+    PairAveragedFiltered,
     /// −(1/ρ_i) A_i⁻¹ Σ_j V_j (p_j − p_i) ∇_i W_ij where particle i has a full fluid support
     /// (DualSPHysics 5.x `NCPress`), Eq. (12) elsewhere: exact for a linear pressure, so the
     /// hydrostatic part is balanced exactly on any arrangement; it conserves momentum only to

@@ -10,6 +10,7 @@ use super::kernel_correction::{apply, Moment, IDENTITY};
 use super::momentum::{
     corrected_pressure_acceleration, difference_pressure_acceleration, pair_corrected,
     pair_correction, pressure_coefficient, PressureForm, FULL_SUPPORT_DET,
+    PAIR_CORRECTION_STRENGTH,
 };
 use super::penalty::Penalty;
 use super::shifting::{renormalisation, SupportSums};
@@ -217,6 +218,36 @@ pub fn support_sums<K: Kernel>(
         .collect_into_vec(out);
 }
 
+/// The filtered pair-averaged form's ordering term (see
+/// [`PressureForm::PairAveragedFiltered`]): subtract R_i − Σ_j V_j W_ij R_j / Σ_j V_j W_ij from
+/// each fluid particle's acceleration, with R from `sums` (the pair loop's, at the positions
+/// `packed` holds) and j over the fluid, i included.
+pub fn add_filtered_ordering<K: Kernel>(
+    kernel: &K,
+    grid: &CellGrid,
+    packed: &[Neighbour],
+    p: &Particles,
+    sums: &[Moments],
+    out: &mut [Rate],
+) {
+    let support2 = kernel.support().powi(2);
+    let w0 = kernel.w(0.0);
+    out.par_iter_mut().enumerate().for_each(|(i, r)| {
+        let own = sums[i].remainder;
+        let v_i = w0 * p.mass[i] / p.rho[i];
+        let (mut sx, mut sy, mut sw) = (v_i * own.0, v_i * own.1, v_i);
+        for_each_fluid_neighbour(grid, packed, p, i, support2, |nj, _, r2| {
+            let w = kernel.w(r2.sqrt()) * nj.mass / nj.rho;
+            let rj = sums[nj.index as usize].remainder;
+            sx += w * rj.0;
+            sy += w * rj.1;
+            sw += w;
+        });
+        r.ax -= own.0 - sx / sw;
+        r.ay -= own.1 - sy / sw;
+    });
+}
+
 /// Whether each fluid particle has a surface particle ([`SupportSums::is_surface`]) among its
 /// fluid neighbours, by particle index into `out`.
 pub fn near_surface<K: Kernel>(
@@ -258,6 +289,7 @@ impl From<&SupportSums> for Support {
         Support::from(&Moments {
             total: s.moment,
             fluid: s.fluid_moment,
+            remainder: (0.0, 0.0),
         })
     }
 }
@@ -274,11 +306,14 @@ impl From<&Moments> for Support {
 }
 
 /// A particle's kernel moment matrix A_i (see [`super::kernel_correction`]) over its fluid
-/// and wall neighbours, and over its fluid neighbours alone, as the pair loop sums them.
+/// and wall neighbours, and over its fluid neighbours alone, as the pair loop sums them; and
+/// for the filtered pair-averaged form the remainder R_i of Eq. (12) that its correction
+/// removed (see [`PressureForm::PairAveragedFiltered`]; zero otherwise).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Moments {
     pub total: Moment,
     pub fluid: Moment,
+    pub remainder: (f64, f64),
 }
 
 /// The wall treatment the pair loop applies.
@@ -385,13 +420,21 @@ fn particle_rate<K: Kernel, const PRESSURE: u8>(
     let p_i = p_over_rho2[i] * rho_i * rho_i;
     let mut r = Rate::default();
     let mut moment = Moment::default();
+    let mut remainder = (0.0, 0.0);
+    let filtered = PRESSURE == CONSISTENT && terms.pressure == PressureForm::PairAveragedFiltered;
     let (mut visc_x, mut visc_y) = (0.0, 0.0);
     for_each_fluid_neighbour(grid, packed, p, i, support2, |nj, rij, r2| {
         let f = terms.kernel.grad_factor(r2.sqrt());
         let grad = (rij.0 * f, rij.1 * f);
         let vij = (vxi - nj.vx, vyi - nj.vy);
         let (m_j, rho_j) = (nj.mass, nj.rho);
-        r.drho += continuity(m_j, vij, grad);
+        // The filtered form's pair gradient G_ij, in the continuity equation as in Eq. (12).
+        let pair_grad = if filtered {
+            pair_gradient(own, i, nj, grad, 1.0)
+        } else {
+            grad
+        };
+        r.drho += continuity(m_j, vij, pair_grad);
         if terms.diffusion.is_active() {
             let psi = (diffused[i], nj.diffused);
             let grad_sum = if antuono {
@@ -412,7 +455,15 @@ fn particle_rate<K: Kernel, const PRESSURE: u8>(
                 0.0
             }
         };
-        if PRESSURE == CONSISTENT {
+        if filtered {
+            moment.add(m_j / rho_j, rij, f);
+            let c = pressure_coefficient(m_j, p_over_rho2[i], nj.p_over_rho2, 0.0);
+            let viscous = (m_j * pi_ij * grad.0, m_j * pi_ij * grad.1);
+            r.ax -= c * pair_grad.0 + viscous.0;
+            r.ay -= c * pair_grad.1 + viscous.1;
+            remainder.0 += c * grad.0 - c * pair_grad.0;
+            remainder.1 += c * grad.1 - c * pair_grad.1;
+        } else if PRESSURE == CONSISTENT {
             moment.add(m_j / rho_j, rij, f);
             let a = consistent_pressure(terms.pressure, own, i, nj, (p_i, rho_i), pi_ij, grad);
             r.ax -= a.0;
@@ -446,7 +497,25 @@ fn particle_rate<K: Kernel, const PRESSURE: u8>(
         }
     }
     let total = moment;
-    (r, Moments { total, fluid })
+    (
+        r,
+        Moments {
+            total,
+            fluid,
+            remainder,
+        },
+    )
+}
+
+/// ∇W moved the fraction `s` of the way to inv((A_i + A_j)/2) ∇W where both particles are
+/// interior and that mean is invertible; ∇W elsewhere.
+#[inline(always)]
+fn pair_gradient(own: Own, i: usize, nj: &Neighbour, grad: (f64, f64), s: f64) -> (f64, f64) {
+    let (s_i, s_j) = (&own.support[i], &own.support[nj.index as usize]);
+    (s_i.interior && s_j.interior)
+        .then(|| pair_correction(s_i.moment, s_j.moment))
+        .flatten()
+        .map_or(grad, |b| pair_corrected(b, grad, s))
 }
 
 /// The pressure (and artificial viscosity) term of neighbour j in the pair-averaged or the
@@ -467,12 +536,8 @@ fn consistent_pressure(
     let viscous = (m_j * pi_ij * grad.0, m_j * pi_ij * grad.1);
     let pressure = match form {
         PressureForm::PairAveraged => {
-            let s_j = &own.support[nj.index as usize];
-            let b = (s_i.interior && s_j.interior)
-                .then(|| pair_correction(s_i.moment, s_j.moment))
-                .flatten();
             let c = pressure_coefficient(m_j, own.p_over_rho2[i], nj.p_over_rho2, 0.0);
-            let g = b.map_or(grad, |b| pair_corrected(b, grad));
+            let g = pair_gradient(own, i, nj, grad, PAIR_CORRECTION_STRENGTH);
             (c * g.0, c * g.1)
         }
         PressureForm::Difference if s_i.interior => {
