@@ -71,8 +71,8 @@ pub enum PressureForm {
     /// Why each part. At full strength the correction has no ordering term, and paired with
     /// the plain ∇W in the continuity equation it creates energy: on the tank at rest the total
     /// energy rises by 0.027 J/m over 16 s (docs/validation-notes.md, 22 Dec). With the same G_ij
-    /// in both equations the pair is compatible: the pressure forces' work is exactly the
-    /// internal energy's change, Σ_i m_i p_i/ρ_i² Dρ_i/Dt = −Σ_i m_i v_i·(pressure part of
+    /// in both equations the pair is compatible: in the semi-discrete equations the pressure
+    /// forces' work is exactly the internal energy's change, Σ_i m_i p_i/ρ_i² Dρ_i/Dt = −Σ_i m_i v_i·(pressure part of
     /// Dv_i/Dt), for any G_ij odd in i and j. It then creates none, but nothing resists the
     /// particles crowding, which the corrected divergence does not see, and gravity packs them
     /// (the potential energy falls steadily). The plain Eq. (12) resists crowding through the
