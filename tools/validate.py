@@ -132,22 +132,25 @@ def analyse_flap(log, case, plots=None):
     return rep
 
 
-def filled_depth(log, h):
+def whole_report(log):
+    """The analyzer's report of the whole record, and its stderr; None where it gave none."""
+    p = subprocess.run([ANALYZE, "report", log, "--json"], capture_output=True, text=True)
+    return (json.loads(p.stdout) if p.stdout.strip().startswith("{") else None), p.stderr
+
+
+def filled_depth(rep, h):
     """The still water the particles filled: the analyzer's theory.filled_depth, which is h
     unless h is not a whole number of dp (the coarse rest tank, 12.5 dp, fills 13 layers:
     0.208 m for 0.2, a hydrostatic bed pressure 4 % above ρ0 g h with no error at all)."""
-    p = subprocess.run([ANALYZE, "report", log, "--json"], capture_output=True, text=True)
-    try:
-        return json.loads(p.stdout)["theory"].get("filled_depth") or h
-    except (ValueError, KeyError):
-        return h
+    return ((rep or {}).get("theory") or {}).get("filled_depth") or h
 
 
 def analyse_rest(log):
     case, ch = read_log(log, ["/particles", "/solver"])
     h, g, rho0 = case["tank"]["water_depth"], case["physics"]["gravity"], case["physics"]["rho0"]
     dp = case["resolution"]["dp"]
-    hf = filled_depth(log, h)
+    rep, _ = whole_report(log)
+    hf = filled_depth(rep, h)
     last = cloud(ch["/particles"][-1])
     fluid = [r for r in last if r["kind"] == 0]
     bottom = [r for r in fluid if r["y"] < dp]
@@ -164,20 +167,18 @@ def analyse_rest(log):
     if case["duration"] > 5.0 and late:
         out["vmax_after_5_over_sqrt_gh"] = max(late) / math.sqrt(g * h)
     # The analyzer's running check: the most energy gained from nothing between two samples.
-    p = subprocess.run([ANALYZE, "report", log, "--json"], capture_output=True, text=True)
-    if p.stdout.strip().startswith("{"):
-        energy = json.loads(p.stdout).get("energy") or {}
-        out["energy_max_created"] = energy.get("max_created")
-        out["energy_max_created_span"] = energy.get("max_created_span")
+    energy = (rep or {}).get("energy") or {}
+    out["energy_max_created"] = energy.get("max_created")
+    out["energy_max_created_span"] = energy.get("max_created_span")
     return out
 
 
 def analyse_dam(log):
     """The analyzer's front against Martin & Moyce, unshifted and after its fitted time shift."""
-    p = subprocess.run([ANALYZE, "report", log, "--json"], capture_output=True, text=True)
-    if not p.stdout.strip().startswith("{"):
-        return {"rows": [], "worst_T25": None, "worst_T3": None, "error": p.stderr}
-    d = json.loads(p.stdout)["dam_break"]
+    rep, err = whole_report(log)
+    if rep is None:
+        return {"rows": [], "worst_T25": None, "worst_T3": None, "error": err}
+    d = rep["dam_break"]
     rows = [{"T": q["T"], "Z_ref": q["z_ref"], "Z": q["z_sim"], "error_pct": q["error_pct"]}
             for q in d["points"] if q["z_sim"] is not None]
     shift = d.get("time_shift") or {}
