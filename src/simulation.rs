@@ -16,8 +16,8 @@ use crate::physics::kernel::{with_kernel, CubicSpline, Kernel, KernelChoice, Wen
 use crate::physics::momentum::PressureForm;
 use crate::physics::penalty::Penalty;
 use crate::physics::rates::{
-    add_filtered_ordering, correction_matrices, diffusion_gradients, fluid_rates, near_surface,
-    pack, support_sums, Moments, Neighbour, Own, Rate, Support, Terms, WallTerm,
+    correction_matrices, diffusion_gradients, fluid_rates, near_surface, pack, support_sums,
+    Moments, Neighbour, Own, Rate, Support, Terms, WallTerm,
 };
 use crate::physics::shifting::{SupportSums, MAX_SHIFT};
 use crate::physics::viscosity::{ArtificialViscosity, LaminarViscosity, ViscousTerm};
@@ -103,6 +103,12 @@ pub struct Simulation {
     support_sums: Vec<SupportSums>,
     /// What the consistent pressure gradients read of those sums, by particle index.
     support: Vec<Support>,
+    /// The filtered form's remainder R_i from the last evaluation that advanced the state
+    /// (empty for the other forms): its ordering term subtracts the kernel average of this R
+    /// from the current one, so that the average is summed inside the pair loop rather than
+    /// in a neighbour pass of its own after it (the particles have moved by a small fraction
+    /// of dp in between, as for the correction B).
+    remainder: Vec<(f64, f64)>,
     /// Whether each particle has a surface particle within its support (shifting only).
     near_surface: Vec<bool>,
     integrator: Integrator,
@@ -228,6 +234,7 @@ impl Simulation {
             },
             support_sums: Vec::new(),
             support: Vec::new(),
+            remainder: Vec::new(),
             near_surface: Vec::new(),
             integrator: Integrator::new(ph.integrator),
             scratch: Vec::new(),
@@ -401,6 +408,7 @@ impl Simulation {
             gradient: &self.diffusion_gradient,
             correction: &self.correction,
             support: &self.support,
+            remainder: &self.remainder,
         };
         with_kernel!(self.kernel, |kernel| {
             let terms = Terms {
@@ -413,12 +421,11 @@ impl Simulation {
             };
             fluid_rates(&terms, grid, packed, p, own, out, &mut self.moments)
         });
-        if self.pressure_form == PressureForm::PairAveragedFiltered {
-            let (grid, p, packed, sums) =
-                (&self.grid, &self.particles, &self.packed, &self.moments);
-            with_kernel!(self.kernel, |k| add_filtered_ordering(
-                &k, grid, packed, p, sums, out
-            ));
+        if self.pressure_form == PressureForm::PairAveragedFiltered && advancing {
+            self.moments
+                .par_iter()
+                .map(|m| m.remainder)
+                .collect_into_vec(&mut self.remainder);
         }
         if strength > 0.0 && advancing {
             self.moments
@@ -638,6 +645,10 @@ impl Simulation {
         if !self.support.is_empty() {
             let s = order.iter().map(|&o| self.support[o as usize]).collect();
             self.support = s;
+        }
+        if !self.remainder.is_empty() {
+            let r = order.iter().map(|&o| self.remainder[o as usize]).collect();
+            self.remainder = r;
         }
         self.grid_current = false;
     }

@@ -84,7 +84,12 @@ pub enum PressureForm {
     /// R_i − Σ_j V_j W_ij R_j / Σ_j V_j W_ij (j over the fluid, i included), which keeps the
     /// particle-scale part and drops what varies smoothly (a field varying over a length L
     /// keeps a share of order (h/L)²). Pair forces of R are equal and opposite; its average
-    /// is not, so total momentum is conserved to the filter's error.
+    /// is not, so total momentum is conserved to the filter's error. The average is of the R
+    /// the last advancing evaluation summed, taken inside the pair loop: a separate pass
+    /// after it would cost a neighbour loop of its own (1.82× `modern`'s instructions per
+    /// step against 1.68×), and in one step the particles move by a small fraction of dp,
+    /// while the field the average keeps varies over a wavelength. The first evaluation has
+    /// no R before it and takes the correction without the ordering term.
     ///
     /// Measured (22 Dec, with ν = 1e-4 m²/s laminar viscosity): the suite's tank at rest
     /// settles (max |v| 0.0094 √(g h) from 5 to 10 s, no energy created), and flap kh 1.0 at

@@ -218,36 +218,6 @@ pub fn support_sums<K: Kernel>(
         .collect_into_vec(out);
 }
 
-/// The filtered pair-averaged form's ordering term (see
-/// [`PressureForm::PairAveragedFiltered`]): subtract R_i − Σ_j V_j W_ij R_j / Σ_j V_j W_ij from
-/// each fluid particle's acceleration, with R from `sums` (the pair loop's, at the positions
-/// `packed` holds) and j over the fluid, i included.
-pub fn add_filtered_ordering<K: Kernel>(
-    kernel: &K,
-    grid: &CellGrid,
-    packed: &[Neighbour],
-    p: &Particles,
-    sums: &[Moments],
-    out: &mut [Rate],
-) {
-    let support2 = kernel.support().powi(2);
-    let w0 = kernel.w(0.0);
-    out.par_iter_mut().enumerate().for_each(|(i, r)| {
-        let own = sums[i].remainder;
-        let v_i = w0 * p.mass[i] / p.rho[i];
-        let (mut sx, mut sy, mut sw) = (v_i * own.0, v_i * own.1, v_i);
-        for_each_fluid_neighbour(grid, packed, p, i, support2, |nj, _, r2| {
-            let w = kernel.w(r2.sqrt()) * nj.mass / nj.rho;
-            let rj = sums[nj.index as usize].remainder;
-            sx += w * rj.0;
-            sy += w * rj.1;
-            sw += w;
-        });
-        r.ax -= own.0 - sx / sw;
-        r.ay -= own.1 - sy / sw;
-    });
-}
-
 /// Whether each fluid particle has a surface particle ([`SupportSums::is_surface`]) among its
 /// fluid neighbours, by particle index into `out`.
 pub fn near_surface<K: Kernel>(
@@ -352,6 +322,10 @@ pub struct Own<'a> {
     /// The supports the pair-averaged and difference forms need, by particle index (empty for
     /// the symmetric form).
     pub support: &'a [Support],
+    /// The filtered form's remainder R of the last advancing evaluation, by particle index
+    /// (empty for the other forms, and before the first evaluation): the field whose kernel
+    /// average the ordering term subtracts (see [`PressureForm::PairAveragedFiltered`]).
+    pub remainder: &'a [(f64, f64)],
 }
 
 /// Compute the rate of every fluid particle into `out`; `packed` is the fluid [`pack`]ed in
@@ -422,9 +396,20 @@ fn particle_rate<K: Kernel, const PRESSURE: u8>(
     let mut moment = Moment::default();
     let mut remainder = (0.0, 0.0);
     let filtered = PRESSURE == CONSISTENT && terms.pressure == PressureForm::PairAveragedFiltered;
+    // The filtered form's kernel average of the last R, Σ_j V_j W_ij R_j and Σ_j V_j W_ij
+    // (i included).
+    let smoothing = filtered && !own.remainder.is_empty();
+    let mut average = if smoothing {
+        let v_i = terms.kernel.w(0.0) * p.mass[i] / rho_i;
+        let r_i = own.remainder[i];
+        (v_i * r_i.0, v_i * r_i.1, v_i)
+    } else {
+        (0.0, 0.0, 0.0)
+    };
     let (mut visc_x, mut visc_y) = (0.0, 0.0);
     for_each_fluid_neighbour(grid, packed, p, i, support2, |nj, rij, r2| {
-        let f = terms.kernel.grad_factor(r2.sqrt());
+        let r_ij = r2.sqrt();
+        let f = terms.kernel.grad_factor(r_ij);
         let grad = (rij.0 * f, rij.1 * f);
         let vij = (vxi - nj.vx, vyi - nj.vy);
         let (m_j, rho_j) = (nj.mass, nj.rho);
@@ -463,6 +448,13 @@ fn particle_rate<K: Kernel, const PRESSURE: u8>(
             r.ay -= c * pair_grad.1 + viscous.1;
             remainder.0 += c * grad.0 - c * pair_grad.0;
             remainder.1 += c * grad.1 - c * pair_grad.1;
+            if smoothing {
+                let w = terms.kernel.w(r_ij) * m_j / rho_j;
+                let r_j = own.remainder[nj.index as usize];
+                average.0 += w * r_j.0;
+                average.1 += w * r_j.1;
+                average.2 += w;
+            }
         } else if PRESSURE == CONSISTENT {
             moment.add(m_j / rho_j, rij, f);
             let a = consistent_pressure(terms.pressure, own, i, nj, (p_i, rho_i), pi_ij, grad);
@@ -481,6 +473,10 @@ fn particle_rate<K: Kernel, const PRESSURE: u8>(
             r.ay -= c * grad.1;
         }
     });
+    if smoothing {
+        r.ax -= remainder.0 - average.0 / average.2;
+        r.ay -= remainder.1 - average.1 / average.2;
+    }
     r.ax += visc_x;
     r.ay += visc_y - terms.gravity;
     let fluid = moment;
