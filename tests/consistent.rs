@@ -1,6 +1,7 @@
 //! δ⁺-SPH shifting and the consistent pressure gradients (issue 13; the `consistent` preset,
-//! with `physics.shifting` on, and its filtered form): what they must never break. Its wave and rest-tank targets are measured by
-//! `tools/validate.py` (docs/validation-notes.md), not here.
+//! its filtered pair-averaged form, and the plain pair-averaged form with and without
+//! `physics.shifting`): what they must never break. Their wave and rest-tank targets are
+//! measured by `tools/validate.py` (docs/validation-notes.md), not here.
 
 use wavetank::case::Case;
 use wavetank::energy;
@@ -34,15 +35,16 @@ fn total_energy(sim: &Simulation) -> f64 {
 /// grow (no work enters a tank at rest).
 #[test]
 fn tank_at_rest_keeps_its_mass_and_level_and_gains_no_energy() {
-    // The preset itself (no shifting), with shifting, and the filtered form with the laminar
-    // viscosity it was measured with.
-    let laminar = r#"physics.viscosity={"kind":"laminar","nu":1e-4}"#;
+    // The preset itself (the filtered form), and the pair-averaged form with `modern`'s
+    // artificial viscosity (the preset before 22 Dec) without and with shifting.
+    let artificial = r#"physics.viscosity={"kind":"artificial","alpha":0.01,"beta":0,"tau":0.001}"#;
+    let pair = "physics.pressure_gradient=pair_averaged";
     let variants: [(&str, &[&str]); 3] = [
-        ("pair_averaged", &["physics.shifting=0"]),
-        ("pair_averaged, shifting 0.25", &["physics.shifting=0.25"]),
+        ("pair_averaged_filtered (the preset)", &[]),
+        ("pair_averaged", &[pair, artificial]),
         (
-            "pair_averaged_filtered",
-            &["physics.pressure_gradient=pair_averaged_filtered", laminar],
+            "pair_averaged, shifting 0.25",
+            &[pair, artificial, "physics.shifting=0.25"],
         ),
     ];
     for (gradient, sets) in variants {

@@ -119,6 +119,11 @@ impl CaseInput {
         if self.scheme != SchemeName::Paper && o.sound_speed.is_none() {
             p.sound_speed = Physics::modern_sound_speed(p.gravity, self.tank.water_depth);
         }
+        // So does the consistent preset's viscosity, unless the viscosity was given.
+        if self.scheme == SchemeName::Consistent && o.viscosity.is_none() {
+            let nu = Physics::consistent_viscosity(p.gravity, self.tank.water_depth);
+            p.viscosity = Viscosity::Laminar { nu };
+        }
         let mut case = Case {
             name: self.name,
             description: self.description,

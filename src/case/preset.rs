@@ -10,8 +10,8 @@ use crate::theory::STANDARD_GRAVITY;
 
 impl Physics {
     /// Every physics value of `scheme` for a tank of still-water depth `water_depth` (m), before
-    /// the case file's `physics` overrides. Only the modern preset depends on the depth, through
-    /// its sound speed.
+    /// the case file's `physics` overrides. The modern and consistent presets depend on the
+    /// depth, through their sound speed (and the consistent one's viscosity).
     pub fn preset(scheme: SchemeName, water_depth: f64) -> Physics {
         match scheme {
             SchemeName::Paper => paper(),
@@ -24,6 +24,18 @@ impl Physics {
     /// speed keeps density variations near 1 % for waves.
     pub fn modern_sound_speed(gravity: f64, water_depth: f64) -> f64 {
         round_sig(10.0 * (gravity * water_depth.max(0.0)).sqrt(), 3)
+    }
+
+    /// The consistent preset's kinematic viscosity, m²/s: ν = √(g h³) / 2800, to three digits
+    /// (1e-4 at h = 0.2 m, where it was chosen: lower let the disorder grow, higher damps the
+    /// waves by Lamb's 2 ν k² / c_g). A fixed Reynolds number √(g h³)/ν keeps the damping per
+    /// wavelength the same in every tank of the same kh and h/dp (Froude similarity), as
+    /// `modern`'s artificial viscosity, α h' c0 / 8 with c0 ∝ √(g h), does.
+    pub fn consistent_viscosity(gravity: f64, water_depth: f64) -> f64 {
+        round_sig(
+            (gravity * water_depth.max(0.0).powi(3)).sqrt() / CONSISTENT_REYNOLDS,
+            3,
+        )
     }
 }
 
@@ -83,18 +95,26 @@ fn modern(water_depth: f64) -> Physics {
     }
 }
 
-/// `modern` with the pair-averaged consistent pressure gradient at three quarters of its
-/// strength (issue 13): on flap kh 1.0 at 2·dp it loses 2.39 % of the height per wavelength
-/// against `modern`'s 2.84 %, and the tank at rest settles as under `modern`. Without particle
-/// shifting: every shifting variant screened left the tank at rest more agitated and let a
-/// particle through the flap's hinge corner (docs/validation-notes.md); `physics.shifting` adds
-/// it back. Not the default: it is not measured on every target yet.
+/// `modern` with the filtered pair-averaged pressure gradient (the full correction, in the
+/// continuity equation as well, with the particle-scale part of Eq. (12)'s remainder as its
+/// ordering term; see [`crate::physics::momentum::PressureForm::PairAveragedFiltered`]) and a
+/// laminar viscosity in place of the artificial one. Issue 13, measured 22 Dec
+/// (docs/validation-notes.md): at the suite resolution kh 1.0 loses 1.23 % of the height per
+/// wavelength against the pair-averaged form's 2.19 and `modern`'s 3.37, and the tank at rest
+/// meets every rest target. Without particle shifting: beside the full correction every
+/// shifting variant screened diverged.
 fn consistent(water_depth: f64) -> Physics {
     Physics {
-        pressure_gradient: PressureGradient::PairAveraged,
+        pressure_gradient: PressureGradient::PairAveragedFiltered,
+        viscosity: Viscosity::Laminar {
+            nu: Physics::consistent_viscosity(STANDARD_GRAVITY, water_depth),
+        },
         ..modern(water_depth)
     }
 }
+
+/// The depth Reynolds number √(g h³)/ν of the consistent preset's viscosity.
+const CONSISTENT_REYNOLDS: f64 = 2800.0;
 
 /// Round to `digits` significant digits, so a derived preset value reads well in the log.
 fn round_sig(x: f64, digits: i32) -> f64 {
