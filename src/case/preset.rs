@@ -30,7 +30,9 @@ impl Physics {
     /// (1e-4 at h = 0.2 m, where it was chosen: lower let the disorder grow, higher damps the
     /// waves by Lamb's 2 ν k² / c_g). A fixed Reynolds number √(g h³)/ν keeps the damping per
     /// wavelength the same in every tank of the same kh and h/dp (Froude similarity), as
-    /// `modern`'s artificial viscosity, α h' c0 / 8 with c0 ∝ √(g h), does.
+    /// `modern`'s artificial viscosity, α h' c0 / 8 with c0 ∝ √(g h), does. It does not vanish
+    /// with dp as that one does: ν = dp √(g h)/175, equal at 2·dp of the flap cases, left the
+    /// suite's tank at rest agitated at its 6.4e-5 (docs/validation-notes.md).
     pub fn consistent_viscosity(gravity: f64, water_depth: f64) -> f64 {
         round_sig(
             (gravity * water_depth.max(0.0).powi(3)).sqrt() / CONSISTENT_REYNOLDS,
@@ -99,10 +101,11 @@ fn modern(water_depth: f64) -> Physics {
 /// continuity equation as well, with the particle-scale part of Eq. (12)'s remainder as its
 /// ordering term; see [`crate::physics::momentum::PressureForm::PairAveragedFiltered`]) and a
 /// laminar viscosity in place of the artificial one. Issue 13, measured 22 Dec
-/// (docs/validation-notes.md): at the suite resolution kh 1.0 loses 1.23 % of the height per
-/// wavelength against the pair-averaged form's 2.19 and `modern`'s 3.37, and the tank at rest
-/// meets every rest target. Without particle shifting: beside the full correction every
-/// shifting variant screened diverged.
+/// (docs/validation-notes.md): at 2·dp it loses 1.37, 1.65 and 3.13 % of the height per
+/// wavelength at kh 1.0, 1.5 and 2.0 against the pair-averaged form's 2.39, 3.35 and 5.04 and
+/// `modern`'s 2.84, 3.43 and 4.71, and the tank at rest and the dam break meet their targets.
+/// Without particle shifting: beside the full correction every shifting variant screened
+/// diverged.
 fn consistent(water_depth: f64) -> Physics {
     Physics {
         pressure_gradient: PressureGradient::PairAveragedFiltered,
