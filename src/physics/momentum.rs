@@ -91,10 +91,11 @@ pub enum PressureForm {
     /// while the field the average keeps varies over a wavelength. The first evaluation has
     /// no R before it and takes the correction without the ordering term.
     ///
-    /// Measured (22 Dec, with ν = 1e-4 m²/s laminar viscosity): the suite's tank at rest
-    /// settles (max |v| 0.0094 √(g h) from 5 to 10 s, no energy created), and flap kh 1.0 at
-    /// 2·dp loses 1.57 ± 0.25 % of its height per wavelength against the pair-averaged form's
-    /// 2.39. Not from a paper: the filter is this project's; the remainder is Eq. (12)'s
+    /// Measured (22 Dec, as the `consistent` preset, with ν = 1e-4 m²/s laminar viscosity): the
+    /// suite's tank at rest settles (max |v| 0.0086 √(g h) from 5 to 10 s, no energy created),
+    /// and flap kh 1.0 at 2·dp loses 1.37 ± 0.33 % of its height per wavelength against the
+    /// pair-averaged form's 2.39 (kh 1.5 at the suite resolution: 1.82 against 2.96). Not from
+    /// a paper: the filter is this project's; the remainder is Eq. (12)'s
     /// zeroth-order error term, which Bonet & Lok (1999) and every corrected form remove.
     PairAveragedFiltered,
     /// −(1/ρ_i) A_i⁻¹ Σ_j V_j (p_j − p_i) ∇_i W_ij where particle i has a full fluid support
