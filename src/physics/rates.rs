@@ -577,7 +577,7 @@ fn wall_particle_terms<K: Kernel>(
         }
         // The pressure term with the fluid particle's correction, when there is one.
         let grad = if corrected { apply(b_i, raw) } else { raw };
-        let c = pressure_coefficient(m_w, p_over_rho2_i, w.p[j] / (w.rho[j] * w.rho[j]), 0.0);
+        let c = pressure_coefficient(m_w, p_over_rho2_i, w.p_over_rho2[j], 0.0);
         r.ax -= c * grad.0;
         r.ay -= c * grad.1;
         if w.kind[j] == KIND_FLAP {

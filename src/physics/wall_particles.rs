@@ -32,6 +32,8 @@ pub struct WallParticles {
     pub ay: Vec<f64>,
     pub p: Vec<f64>,
     pub rho: Vec<f64>,
+    /// p/ρ², worked out once per evaluation for the pressure terms of every fluid neighbour.
+    pub p_over_rho2: Vec<f64>,
     /// `KIND_BOUNDARY` or `KIND_FLAP`.
     pub kind: Vec<u8>,
     /// Flap particles in the flap's own frame: (distance along the flap, distance behind it).
@@ -125,6 +127,7 @@ impl WallParticles {
         self.ay.push(0.0);
         self.p.push(0.0);
         self.rho.push(0.0);
+        self.p_over_rho2.push(0.0);
         self.kind.push(kind);
     }
 
@@ -168,38 +171,36 @@ impl WallParticles {
     ) {
         let support2 = kernel.support().powi(2);
         let (x, y, ax, ay) = (&self.x, &self.y, &self.ax, &self.ay);
-        let pressures: Vec<f64> = (0..x.len())
-            .into_par_iter()
-            .map(|w| {
-                let (mut sw, mut sp, mut sr) = (0.0, 0.0, 0.0);
-                // (g − a_w), with g = (0, −gravity).
-                let (gx, gy) = (-ax[w], -gravity - ay[w]);
-                grid.for_each_near(x[w], y[w], |f| {
-                    let rx = x[w] - fluid.x[f];
-                    let ry = y[w] - fluid.y[f];
-                    let r2 = rx * rx + ry * ry;
-                    if r2 >= support2 {
-                        return;
-                    }
-                    let wk = kernel.w(r2.sqrt());
-                    sw += wk;
-                    sp += fluid_p[f] * wk;
-                    sr += fluid.rho[f] * (gx * rx + gy * ry) * wk;
-                });
-                if sw > 0.0 {
-                    (sp + sr) / sw
-                } else {
-                    0.0
+        self.p.par_iter_mut().enumerate().for_each(|(w, out)| {
+            let (mut sw, mut sp, mut sr) = (0.0, 0.0, 0.0);
+            // (g − a_w), with g = (0, −gravity).
+            let (gx, gy) = (-ax[w], -gravity - ay[w]);
+            grid.for_each_near(x[w], y[w], |f| {
+                let rx = x[w] - fluid.x[f];
+                let ry = y[w] - fluid.y[f];
+                let r2 = rx * rx + ry * ry;
+                if r2 >= support2 {
+                    return;
                 }
-            })
-            .collect();
-        for (w, p) in pressures.into_iter().enumerate() {
-            // Negative wall pressure would glue the fluid to the wall: clamped at 0 (our choice, as
-            // DualSPHysics does; Adami et al. do not clamp).
-            let p = p.max(0.0);
-            self.p[w] = p;
-            self.rho[w] = eos.density(p);
-        }
+                let wk = kernel.w(r2.sqrt());
+                sw += wk;
+                sp += fluid_p[f] * wk;
+                sr += fluid.rho[f] * (gx * rx + gy * ry) * wk;
+            });
+            // Negative wall pressure would glue the fluid to the wall: clamped at 0 (our choice,
+            // as DualSPHysics does; Adami et al. do not clamp).
+            *out = if sw > 0.0 {
+                ((sp + sr) / sw).max(0.0)
+            } else {
+                0.0
+            };
+        });
+        (&self.p, &mut self.rho, &mut self.p_over_rho2)
+            .into_par_iter()
+            .for_each(|(&p, rho, p_over_rho2)| {
+                *rho = eos.density(p);
+                *p_over_rho2 = p / (*rho * *rho);
+            });
     }
 }
 
