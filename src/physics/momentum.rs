@@ -105,7 +105,9 @@ pub enum PressureForm {
     Difference,
 }
 
-/// inv((A_i + A_j)/2) for moments (xx, xy, yy), or None where that mean is singular.
+/// inv((A_i + A_j)/2) for moments (xx, xy, yy), or None where that mean is singular. It takes
+/// one division (1/det, then products) rather than three: this runs for every pair, and the pair
+/// loop is bound by the divider.
 #[inline(always)]
 pub fn pair_correction(a_i: [f64; 3], a_j: [f64; 3]) -> Option<[f64; 3]> {
     let m = [
@@ -114,7 +116,10 @@ pub fn pair_correction(a_i: [f64; 3], a_j: [f64; 3]) -> Option<[f64; 3]> {
         0.5 * (a_i[2] + a_j[2]),
     ];
     let det = m[0] * m[2] - m[1] * m[1];
-    (det > 0.0).then(|| [m[2] / det, -m[1] / det, m[0] / det])
+    (det > 0.0).then(|| {
+        let inv = 1.0 / det;
+        [m[2] * inv, -m[1] * inv, m[0] * inv]
+    })
 }
 
 /// (m_j/ρ_j) (p_j − p_i)/ρ_i B_i ∇_i W_ij, the difference form's pair term; it is subtracted

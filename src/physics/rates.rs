@@ -413,6 +413,7 @@ fn particle_rate<K: Kernel, const PRESSURE: u8>(
         let grad = (rij.0 * f, rij.1 * f);
         let vij = (vxi - nj.vx, vyi - nj.vy);
         let (m_j, rho_j) = (nj.mass, nj.rho);
+        let vol_j = m_j / rho_j;
         // The filtered form's pair gradient G_ij, in the continuity equation as in Eq. (12).
         let pair_grad = if filtered {
             pair_gradient(own, i, nj, grad, 1.0)
@@ -428,7 +429,6 @@ fn particle_rate<K: Kernel, const PRESSURE: u8>(
             } else {
                 (0.0, 0.0)
             };
-            let vol_j = m_j / rho_j;
             r.drho += terms.diffusion.term(psi, grad_sum, rij, r2 * f, r2, vol_j);
         }
         let pi_ij = match terms.viscosity {
@@ -441,7 +441,7 @@ fn particle_rate<K: Kernel, const PRESSURE: u8>(
             }
         };
         if filtered {
-            moment.add(m_j / rho_j, rij, f);
+            moment.add(vol_j, rij, f);
             let c = pressure_coefficient(m_j, p_over_rho2[i], nj.p_over_rho2, 0.0);
             let viscous = (m_j * pi_ij * grad.0, m_j * pi_ij * grad.1);
             r.ax -= c * pair_grad.0 + viscous.0;
@@ -449,19 +449,19 @@ fn particle_rate<K: Kernel, const PRESSURE: u8>(
             remainder.0 += c * grad.0 - c * pair_grad.0;
             remainder.1 += c * grad.1 - c * pair_grad.1;
             if smoothing {
-                let w = terms.kernel.w(r_ij) * m_j / rho_j;
+                let w = terms.kernel.w(r_ij) * vol_j;
                 let r_j = own.remainder[nj.index as usize];
                 average.0 += w * r_j.0;
                 average.1 += w * r_j.1;
                 average.2 += w;
             }
         } else if PRESSURE == CONSISTENT {
-            moment.add(m_j / rho_j, rij, f);
+            moment.add(vol_j, rij, f);
             let a = consistent_pressure(terms.pressure, own, i, nj, (p_i, rho_i), pi_ij, grad);
             r.ax -= a.0;
             r.ay -= a.1;
         } else if PRESSURE == CORRECTED {
-            moment.add(m_j / rho_j, rij, f);
+            moment.add(vol_j, rij, f);
             let b = (b_i, own.correction[nj.index as usize]);
             let por2 = (p_over_rho2[i], nj.p_over_rho2);
             let a = corrected_pressure_acceleration(m_j, por2, pi_ij, b, grad);
