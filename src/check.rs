@@ -4,9 +4,9 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
 
-use crate::case::{Boundary, Case};
+use crate::case::{Boundary, Case, PressureGradient};
 use crate::error::CaseError;
-use crate::physics::rates::{Neighbour, Rate};
+use crate::physics::rates::{Neighbour, Rate, Support};
 use crate::physics::wall_particles::WallParticles;
 use crate::simulation::Simulation;
 use crate::theory::WaveTheory;
@@ -180,11 +180,42 @@ impl Resources {
     }
 
     /// What checkpoints add per fluid particle, bytes: the copy of the state kept before each
-    /// step (the `Particles` arrays, the rates and the kernel correction: 108), and a
-    /// checkpoint being written (100 bytes a particle, base64 in the message and again in its
-    /// JSON: 2 × 134, plus one array's raw bytes: 8).
-    pub fn checkpoint_bytes_per_fluid_particle() -> f64 {
-        (6 * 8 + 4 + std::mem::size_of::<Rate>() + 3 * 8) as f64 + 2.0 * 134.0 + 8.0
+    /// step (the `Particles` arrays, the rates and the kernel correction: 108; the consistent
+    /// gradients' supports and remainder), and a checkpoint being written (its raw bytes a
+    /// particle, [`Self::checkpoint_raw_bytes`], base64 in the message and again in its JSON,
+    /// plus one array's raw bytes: 8).
+    pub fn checkpoint_bytes_per_fluid_particle(case: &Case) -> f64 {
+        let (supports, filtered) = Self::handed_on(case);
+        let copy = 6 * 8
+            + 4
+            + std::mem::size_of::<Rate>()
+            + 3 * 8
+            + usize::from(supports) * std::mem::size_of::<Support>()
+            + usize::from(filtered) * 16;
+        copy as f64 + 2.0 * Self::base64(Self::checkpoint_raw_bytes(case)) + 8.0
+    }
+
+    /// Whether a case hands the consistent gradients' supports on between steps, and the
+    /// filtered gradient's remainder.
+    fn handed_on(case: &Case) -> (bool, bool) {
+        let gradient = case.physics.pressure_gradient;
+        (
+            case.physics.shifting > 0.0 || gradient != PressureGradient::Symmetric,
+            gradient == PressureGradient::PairAveragedFiltered,
+        )
+    }
+
+    /// A checkpoint's bytes per fluid particle before base64: the particles, the rates and the
+    /// kernel correction (100; the correction's 24 counted whether used or not), the supports'
+    /// moment and interior flag (25) and the remainder (16) where the case hands them on.
+    fn checkpoint_raw_bytes(case: &Case) -> f64 {
+        let (supports, filtered) = Self::handed_on(case);
+        100.0 + if supports { 25.0 } else { 0.0 } + if filtered { 16.0 } else { 0.0 }
+    }
+
+    /// Base64's length for `raw` bytes.
+    fn base64(raw: f64) -> f64 {
+        raw * 4.0 / 3.0
     }
 
     /// Per wall particle: eight f64 and the kind (twice, as above), the flap's body frame, the
@@ -229,7 +260,7 @@ impl Resources {
         let checkpoints = case.output.checkpoint_interval.map_or(0.0, |_| 1.0);
         let memory_bytes = FIXED_MEMORY
             + fluid * Self::bytes_per_fluid_particle()
-            + checkpoints * fluid * Self::checkpoint_bytes_per_fluid_particle()
+            + checkpoints * fluid * Self::checkpoint_bytes_per_fluid_particle(case)
             + walls * Self::bytes_per_wall_particle()
             + grids * cells * 12.0;
         Resources {
@@ -257,10 +288,11 @@ impl Resources {
     }
 
     /// The checkpoints' share of the log before compression: one every interval and one at
-    /// the stop, 134 bytes (base64) a fluid particle each.
+    /// the stop, each its raw bytes a fluid particle in base64 (134 to 188).
     pub fn checkpoint_log_bytes(case: &Case, fluid: f64) -> f64 {
+        let per_particle = Self::base64(Self::checkpoint_raw_bytes(case));
         case.output.checkpoint_interval.map_or(0.0, |dt| {
-            (case.duration / dt + 1.0).floor() * (2000.0 + MESSAGE_OVERHEAD + 134.0 * fluid)
+            (case.duration / dt + 1.0).floor() * (2000.0 + MESSAGE_OVERHEAD + per_particle * fluid)
         })
     }
 

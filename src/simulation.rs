@@ -47,6 +47,12 @@ pub struct SolverState {
     pub rates: Vec<Rate>,
     /// The kernel correction handed on from the last evaluation (empty without it).
     pub correction: Vec<[f64; 3]>,
+    /// The supports the consistent pressure gradients read in the next evaluation (empty
+    /// with the symmetric gradient and no shifting): with shifting they are taken before the
+    /// shift, so they cannot be recomputed from the positions handed on.
+    pub support: Vec<Support>,
+    /// The filtered gradient's remainder R of the last evaluation (empty for the other forms).
+    pub remainder: Vec<(f64, f64)>,
     /// Flap power at the last evaluation (the leapfrog's trapezoid), W per m.
     pub last_power: f64,
     /// The first stable time step, the instability check's reference.
@@ -507,6 +513,8 @@ impl Simulation {
         into.evaluations = self.evaluations;
         into.rates.clone_from(&self.rates);
         into.correction.clone_from(&self.correction);
+        into.support.clone_from(&self.support);
+        into.remainder.clone_from(&self.remainder);
         into.last_power = self.last_power;
         into.first_dt = self.first_dt;
     }
@@ -534,6 +542,12 @@ impl Simulation {
         if !s.correction.is_empty() && s.correction.len() != n {
             return Err("the checkpoint's kernel correction does not match its particles".into());
         }
+        if !s.support.is_empty() && s.support.len() != n {
+            return Err("the checkpoint's supports do not match its particles".into());
+        }
+        if !s.remainder.is_empty() && s.remainder.len() != n {
+            return Err("the checkpoint's remainder does not match its particles".into());
+        }
         self.particles = s.particles;
         self.t = s.t;
         self.step = s.step;
@@ -544,6 +558,19 @@ impl Simulation {
         // Without the correction in this case, none is applied: drop what was handed on.
         self.correction = if self.case.physics.kernel_correction > 0.0 {
             s.correction
+        } else {
+            Vec::new()
+        };
+        // Likewise the supports and the remainder: a case that does not read them starts
+        // without, and one that does but finds none recomputes them (not exactly the run that
+        // wrote the checkpoint; `wavetank resume` says so before it gets here).
+        self.support = if self.needs_support() {
+            s.support
+        } else {
+            Vec::new()
+        };
+        self.remainder = if self.pressure_form == PressureForm::PairAveragedFiltered {
+            s.remainder
         } else {
             Vec::new()
         };

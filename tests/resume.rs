@@ -219,12 +219,12 @@ fn a_killed_run_resumes_exactly() {
     let report: Value = serde_json::from_slice(&report.stdout).unwrap();
     assert_eq!(report["status"], "finished");
     assert!(report["truncated"].is_null());
-    checkpoints_keep_the_contract(&straight);
+    checkpoints_keep_the_contract(&straight, T);
 }
 
-/// Every checkpoint validates against schemas/checkpoint.schema.json, and the contract's
-/// independent readers accept a log with checkpoints.
-fn checkpoints_keep_the_contract(path: &Path) {
+/// Every checkpoint validates against schemas/checkpoint.schema.json, there is one per
+/// interval to `end` s, and the contract's independent readers accept a log with checkpoints.
+fn checkpoints_keep_the_contract(path: &Path, end: f64) {
     let schema_path = Path::new(env!("CARGO_MANIFEST_DIR")).join("schemas/checkpoint.schema.json");
     let schema: Value =
         serde_json::from_str(&std::fs::read_to_string(schema_path).unwrap()).unwrap();
@@ -247,7 +247,7 @@ fn checkpoints_keep_the_contract(path: &Path) {
     }
     assert_eq!(
         n,
-        (T / INTERVAL).round() as usize,
+        (end / INTERVAL).round() as usize,
         "one checkpoint per interval"
     );
     let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("../shared/contract/check-log");
@@ -524,6 +524,12 @@ fn resume_refuses_what_it_cannot_continue_exactly() {
 
 /// Copy the log at `from` to `to` with these keys of the `run` record replaced.
 fn relabel(from: &Path, to: &Path, keys: &[(&str, &str)]) {
+    rewrite(from, to, keys, |_, data| data.to_vec());
+}
+
+/// Copy the log at `from` to `to` with `keys` added to its run record and each message's
+/// payload replaced by `edit(topic, payload)`.
+fn rewrite(from: &Path, to: &Path, keys: &[(&str, &str)], edit: impl Fn(&str, &[u8]) -> Vec<u8>) {
     use wavetank::case::Case;
     use wavetank::log::writer::{LogWriter, RunInfo, RunStatus};
     let log = read_stored(from).unwrap();
@@ -540,40 +546,131 @@ fn relabel(from: &Path, to: &Path, keys: &[(&str, &str)]) {
         .collect();
     let mut w = LogWriter::create_with(to, true, &case, info, extra).unwrap();
     for m in &log.messages {
-        w.copy(&m.topic, m.log_time, m.publish_time, m.sequence, &m.data)
+        let data = edit(&m.topic, &m.data);
+        w.copy(&m.topic, m.log_time, m.publish_time, m.sequence, &data)
             .unwrap();
     }
     let end_t = log.last_metadata("run").unwrap()["end_t"].parse().unwrap();
     w.finish(RunStatus::Finished, end_t).unwrap();
 }
 
-/// A run with δ⁺ shifting hands state on between steps that checkpoints do not hold: resume
-/// says so and writes nothing rather than continue inexactly.
+/// The consistent pressure gradients and δ⁺ shifting hand state on between steps beyond the
+/// particles (the supports, taken before the shift, and the filtered gradient's remainder R);
+/// checkpoints hold it, so such a run, stopped at T/2 and resumed to T, writes every channel
+/// exactly as the run straight to T does: for the `consistent` preset, with shifting, and for
+/// the pair-averaged form.
 #[test]
-fn resume_refuses_a_shifted_run_it_cannot_continue_exactly() {
+fn consistent_and_shifted_runs_resume_exactly() {
     let _lock = serial();
-    let dir = fresh_dir("resume_shifting");
-    let mut c = tiny_case("resume_shifting");
+    let dir = fresh_dir("resume_consistent");
+    for (name, shifting, gradient) in [
+        ("filtered", 0.0, None),
+        ("shifted", 0.25, None),
+        ("pair_averaged", 0.0, Some("pair_averaged")),
+    ] {
+        let mut c = tiny_case(&format!("resume_{name}"));
+        c["duration"] = T.into();
+        c["scheme"] = "consistent".into();
+        c["physics"]["shifting"] = shifting.into();
+        if let Some(g) = gradient {
+            c["physics"]["pressure_gradient"] = g.into();
+        }
+        c["output"]["checkpoint_interval"] = INTERVAL.into();
+        let case = write_case(&dir, &c);
+        let straight = dir.join(format!("{name}-straight.mcap"));
+        common::run_solver(&case, &straight, Some(2));
+        let half = dir.join(format!("{name}-half.mcap"));
+        let out = wavetank(&[
+            "run",
+            case.to_str().unwrap(),
+            "--out",
+            half.to_str().unwrap(),
+            "--duration",
+            &(0.5 * T).to_string(),
+            "--threads",
+            "1",
+            "--quiet",
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let resumed = dir.join(format!("{name}-resumed.mcap"));
+        let stderr = resume(
+            &[
+                half.to_str().unwrap(),
+                "--out",
+                resumed.to_str().unwrap(),
+                "--duration",
+                &T.to_string(),
+            ],
+            0,
+        );
+        let run = run_record(&resumed);
+        assert!(!run.contains_key("mismatch"), "{name}: {stderr} {run:?}");
+        let last = checkpoints(&half).last().unwrap().clone();
+        assert!(!last.support.is_empty() && !last.support_interior.is_empty());
+        assert_eq!(last.remainder.is_empty(), gradient.is_some(), "{name}");
+        let (a, b) = (
+            channel_data(&read_stored(&straight).unwrap()),
+            channel_data(&read_stored(&resumed).unwrap()),
+        );
+        assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
+        for (topic, msgs) in &a {
+            assert!(
+                msgs == &b[topic],
+                "{name}: {topic} differs from the straight run"
+            );
+        }
+        checkpoints_keep_the_contract(&straight, T);
+    }
+}
+
+/// A checkpoint of a consistent run written before checkpoints held the supports and the
+/// remainder (here: those fields emptied, as an older wavetank wrote them) cannot be continued
+/// exactly: resume says so and writes nothing, unless --allow-mismatch.
+#[test]
+fn resume_refuses_a_consistent_checkpoint_without_its_supports() {
+    let _lock = serial();
+    let dir = fresh_dir("resume_old_checkpoint");
+    let mut c = tiny_case("resume_old_checkpoint");
     c["duration"] = 0.2.into();
     c["scheme"] = "consistent".into();
-    c["physics"]["shifting"] = 0.25.into();
     c["output"]["checkpoint_interval"] = INTERVAL.into();
     let case = write_case(&dir, &c);
-    let log = dir.join("shifted.mcap");
+    let log = dir.join("new.mcap");
     common::run_solver(&case, &log, None);
-    let before = hash(&log);
+    let old = dir.join("old.mcap");
+    strip_supports(&log, &old);
+    let before = hash(&old);
     let out = dir.join("never.mcap");
-    let stderr = resume(
-        &[
-            log.to_str().unwrap(),
-            "--out",
-            out.to_str().unwrap(),
-            "--duration",
-            "0.3",
-        ],
-        2,
-    );
-    assert!(stderr.contains("physics.shifting"), "{stderr}");
+    let args = [
+        old.to_str().unwrap(),
+        "--out",
+        out.to_str().unwrap(),
+        "--duration",
+        "0.3",
+    ];
+    let stderr = resume(&args, 2);
+    assert!(stderr.contains("does not hold the supports"), "{stderr}");
     assert!(!out.exists());
-    assert!(hash(&log) == before);
+    assert!(hash(&old) == before);
+    resume(&[&args[..], &["--allow-mismatch"]].concat(), 0);
+    assert!(run_record(&out)["mismatch"].contains("does not hold the supports"));
+}
+
+/// Copy the log at `from` to `to` with every checkpoint's `support`, `support_interior` and
+/// `remainder` emptied.
+fn strip_supports(from: &Path, to: &Path) {
+    rewrite(from, to, &[], |topic, data| {
+        if topic != messages::TOPIC_CHECKPOINT {
+            return data.to_vec();
+        }
+        let mut c: Value = serde_json::from_slice(data).unwrap();
+        for key in ["support", "support_interior", "remainder"] {
+            c[key] = "".into();
+        }
+        serde_json::to_vec(&c).unwrap()
+    });
 }

@@ -64,9 +64,6 @@ fn inspect(path: &Path, log: &StoredLog) -> Result<Resumable, String> {
     if let Some(why) = resolves_differently(&case_json) {
         mismatches.push(why);
     }
-    if let Some(why) = not_held_by_checkpoints(&case_json) {
-        mismatches.push(why);
-    }
     let (checkpoint_index, message) = log
         .messages
         .iter()
@@ -81,6 +78,9 @@ fn inspect(path: &Path, log: &StoredLog) -> Result<Resumable, String> {
         })?;
     let checkpoint: Checkpoint = serde_json::from_slice(&message.data)
         .map_err(|e| format!("{name}: the last /checkpoint does not decode: {e}"))?;
+    if let Some(why) = not_held_by_checkpoint(&case_json, &checkpoint) {
+        mismatches.push(why);
+    }
     Ok(Resumable {
         case_json,
         checkpoint,
@@ -89,22 +89,32 @@ fn inspect(path: &Path, log: &StoredLog) -> Result<Resumable, String> {
     })
 }
 
-/// Why a checkpoint of this case cannot be continued exactly, if it cannot: δ⁺ shifting and
-/// the consistent pressure gradients hand the support sums of one step's end (taken before
-/// the shift) on to the next evaluation, and a checkpoint does not hold them yet, so the
-/// continuation would recompute them at the shifted positions and drift from the straight run.
-fn not_held_by_checkpoints(case_json: &str) -> Option<String> {
+/// Why this checkpoint of this case cannot be continued exactly, if it cannot: δ⁺ shifting and
+/// the consistent pressure gradients hand the supports of one step's end (with shifting, taken
+/// before the shift) on to the next evaluation, and the filtered gradient its remainder R as
+/// well. Checkpoints hold them since 22 Dec 2026; one written before, after the first step,
+/// lacks them, and the continuation would recompute the supports at the shifted positions and
+/// start the ordering term afresh, drifting from the straight run.
+fn not_held_by_checkpoint(case_json: &str, c: &Checkpoint) -> Option<String> {
     let case: serde_json::Value = serde_json::from_str(case_json).ok()?;
     let physics = &case["physics"];
     let shifting = physics["shifting"].as_f64().unwrap_or(0.0);
     let gradient = physics["pressure_gradient"].as_str().unwrap_or("symmetric");
-    (shifting > 0.0 || gradient != "symmetric").then(|| {
-        format!(
-            "physics.shifting = {shifting} / physics.pressure_gradient = {gradient}: checkpoints \
-             do not hold the support sums these hand on between steps, so the continuation \
-             would not be exact"
-        )
-    })
+    let after_first_step = c.step > 0;
+    let supports = shifting > 0.0 || gradient != "symmetric";
+    let filtered = gradient == "pair_averaged_filtered";
+    let missing = if supports && after_first_step && c.support.is_empty() {
+        "the supports"
+    } else if filtered && after_first_step && c.remainder.is_empty() {
+        "the remainder R"
+    } else {
+        return None;
+    };
+    Some(format!(
+        "physics.shifting = {shifting} / physics.pressure_gradient = {gradient}: its checkpoint \
+         (written by an older wavetank) does not hold {missing} these hand on between steps, so \
+         the continuation would not be exact"
+    ))
 }
 
 /// Why the logged (fully resolved) case does not resolve to itself here, if it does not: the

@@ -353,6 +353,24 @@ pub struct Checkpoint {
     /// correction handed on to the next evaluation; empty without `physics.kernel_correction`.
     #[schemars(extend("contentEncoding" = "base64"))]
     pub correction: String,
+    /// float64[3n] little-endian, base64 (A_xx, A_xy, A_yy per particle): the kernel moment
+    /// matrix over fluid and walls that the consistent pressure gradients read in the next
+    /// evaluation; empty with `physics.pressure_gradient = symmetric` and no shifting. (Absent
+    /// from checkpoints written before 22 Dec 2026, which such runs cannot continue exactly.)
+    #[serde(default)]
+    #[schemars(extend("contentEncoding" = "base64"))]
+    pub support: String,
+    /// uint8[n], base64: 1 where the particle's fluid neighbours alone fill its kernel (the
+    /// consistent gradients' interior test), 0 elsewhere; empty where `support` is.
+    #[serde(default)]
+    #[schemars(extend("contentEncoding" = "base64"))]
+    pub support_interior: String,
+    /// float64[2n] little-endian, base64 (x, y per particle): the remainder R_i of the last
+    /// evaluation, whose kernel average the `pair_averaged_filtered` gradient subtracts; empty
+    /// for the other gradients.
+    #[serde(default)]
+    #[schemars(extend("contentEncoding" = "base64"))]
+    pub remainder: String,
 }
 schema!(Checkpoint, "wavetank.Checkpoint", "checkpoint.schema.json");
 

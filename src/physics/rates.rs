@@ -266,11 +266,18 @@ impl From<&SupportSums> for Support {
 
 impl From<&Moments> for Support {
     fn from(m: &Moments) -> Self {
-        let a = m.total;
+        Support::new(m.total, m.fluid.det() >= FULL_SUPPORT_DET)
+    }
+}
+
+impl Support {
+    /// The support of a particle with moment matrix `a` over fluid and walls; A⁻¹ follows from
+    /// it, so a checkpoint holds only `a` and `interior`.
+    pub fn new(a: Moment, interior: bool) -> Self {
         Support {
             moment: [a.xx, a.xy, a.yy],
             inverse: renormalisation(&a),
-            interior: m.fluid.det() >= FULL_SUPPORT_DET,
+            interior,
         }
     }
 }

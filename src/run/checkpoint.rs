@@ -4,14 +4,16 @@
 //! Scalars are JSON numbers (serde_json writes the shortest decimal that reads back to the
 //! same f64, and reads it back exactly with its `float_roundtrip` feature); the per-particle
 //! arrays are base64 of little-endian arrays, 76 bytes a particle before base64 (100 with the
-//! kernel correction), which keeps a checkpoint of 100 k particles near 10 MB before zstd.
+//! kernel correction, 117 with the consistent gradients' supports and remainder), which keeps a
+//! checkpoint of 100 k particles near 10 to 16 MB before zstd.
 
 use base64::engine::general_purpose::STANDARD as B64;
 use base64::Engine;
 
 use crate::log::messages::{Checkpoint, CheckpointClocks};
 use crate::particles::Particles;
-use crate::physics::rates::Rate;
+use crate::physics::kernel_correction::Moment;
+use crate::physics::rates::{Rate, Support};
 use crate::simulation::SolverState;
 
 use super::clock::Clocks;
@@ -73,6 +75,15 @@ pub(super) fn pack(state: &SolverState, out: &Sampler, clocks: &Clocks) -> Check
         ay: f64s(state.rates.iter().map(|r| &r.ay)),
         drho: f64s(state.rates.iter().map(|r| &r.drho)),
         correction: f64s(state.correction.iter().flatten()),
+        support: f64s(state.support.iter().flat_map(|s| &s.moment)),
+        support_interior: B64.encode(
+            state
+                .support
+                .iter()
+                .map(|s| u8::from(s.interior))
+                .collect::<Vec<u8>>(),
+        ),
+        remainder: f64s(state.remainder.iter().flat_map(|r| [&r.0, &r.1])),
     }
 }
 
@@ -96,6 +107,36 @@ pub fn unpack(c: &Checkpoint) -> Result<SolverState, String> {
         read_f64s("correction", &c.correction, 3 * n)?
             .chunks_exact(3)
             .map(|b| [b[0], b[1], b[2]])
+            .collect()
+    };
+    let support = if c.support.is_empty() {
+        Vec::new()
+    } else {
+        let moments = read_f64s("support", &c.support, 3 * n)?;
+        let interior = B64
+            .decode(&c.support_interior)
+            .map_err(|e| format!("/checkpoint.support_interior: not base64: {e}"))?;
+        if interior.len() != n {
+            return Err(format!(
+                "/checkpoint.support_interior: {} bytes for {n} uint8",
+                interior.len()
+            ));
+        }
+        moments
+            .chunks_exact(3)
+            .zip(interior)
+            .map(|(a, inside)| {
+                let (xx, xy, yy) = (a[0], a[1], a[2]);
+                Support::new(Moment { xx, xy, yy }, inside != 0)
+            })
+            .collect()
+    };
+    let remainder = if c.remainder.is_empty() {
+        Vec::new()
+    } else {
+        read_f64s("remainder", &c.remainder, 2 * n)?
+            .chunks_exact(2)
+            .map(|r| (r[0], r[1]))
             .collect()
     };
     let particles = Particles {
@@ -127,6 +168,8 @@ pub fn unpack(c: &Checkpoint) -> Result<SolverState, String> {
         evaluations: c.evaluations,
         rates,
         correction,
+        support,
+        remainder,
         last_power: c.last_power,
         first_dt: c.first_dt,
     })
@@ -200,5 +243,41 @@ mod tests {
         let mut bad = back.clone();
         bad.vx.truncate(8);
         assert!(unpack(&bad).unwrap_err().contains("/checkpoint.vx"));
+    }
+
+    /// The `consistent` preset's supports (moment, interior flag and the inverse rebuilt from
+    /// the moment) and remainder read back exactly; a damaged flag array is refused by name.
+    #[test]
+    fn a_consistent_checkpoint_reads_back_its_supports() {
+        let json = include_str!("../../tests/cases/tiny.json");
+        let case = Case::from_json_with_sets(json, &["scheme=consistent".into()]).unwrap();
+        let mut sim = Simulation::new(&case).unwrap();
+        for _ in 0..5 {
+            let dt = sim.stable_dt();
+            sim.advance(dt).unwrap();
+        }
+        let mut state = SolverState::default();
+        sim.save_state(&mut state);
+        let n = state.particles.len();
+        assert_eq!((state.support.len(), state.remainder.len()), (n, n));
+        assert!(
+            state.support.iter().any(|s| s.interior) && state.support.iter().any(|s| !s.interior)
+        );
+        let out = Sampler::new(&mut sim);
+        let c = pack(&state, &out, &Clocks::new(&case.output));
+        let back: Checkpoint = serde_json::from_str(&serde_json::to_string(&c).unwrap()).unwrap();
+        let s = unpack(&back).unwrap();
+        assert_eq!(s.support, state.support);
+        let bits = |r: &[(f64, f64)]| {
+            r.iter()
+                .map(|v| (v.0.to_bits(), v.1.to_bits()))
+                .collect::<Vec<_>>()
+        };
+        assert_eq!(bits(&s.remainder), bits(&state.remainder));
+        let mut bad = back;
+        bad.support_interior = B64.encode([1u8; 3]);
+        assert!(unpack(&bad)
+            .unwrap_err()
+            .contains("/checkpoint.support_interior"));
     }
 }
