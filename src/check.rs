@@ -6,7 +6,8 @@ use std::time::Instant;
 
 use crate::case::{Boundary, Case, PressureGradient};
 use crate::error::CaseError;
-use crate::physics::rates::{Neighbour, Rate, Support};
+use crate::physics::rates::{Moments, Neighbour, Rate, Support};
+use crate::physics::shifting::SupportSums;
 use crate::physics::wall_particles::WallParticles;
 use crate::simulation::Simulation;
 use crate::theory::WaveTheory;
@@ -150,6 +151,8 @@ pub struct Resources {
     pub grid_cells: f64,
     /// Peak resident memory of a run, bytes.
     pub memory_bytes: f64,
+    /// Of that, per fluid particle, bytes ([`Resources::bytes_per_fluid_particle`]).
+    pub bytes_per_fluid: f64,
     /// The log before compression, bytes (an upper bound: zstd shrinks it).
     pub log_bytes: f64,
 }
@@ -163,8 +166,21 @@ impl Resources {
     /// gradients (two f64) and the kernel correction, its reordered copy and the moments it comes
     /// from (three times three f64; counted whether or not the case uses them, so the estimate
     /// stays an upper bound), and the snapshot being encoded (36 bytes packed, 48 base64, ~50
-    /// JSON).
-    pub fn bytes_per_fluid_particle() -> f64 {
+    /// JSON); and where the case uses them, the consistent gradients' moments and supports
+    /// (with the supports' reordered copy), the filtered form's remainder (likewise), and the
+    /// shift's support sums and surface flags.
+    pub fn bytes_per_fluid_particle(case: &Case) -> f64 {
+        let (supports, filtered) = Self::handed_on(case);
+        let consistent = if supports {
+            std::mem::size_of::<Moments>() + 2 * std::mem::size_of::<Support>()
+        } else {
+            0
+        } + if filtered { 2 * 16 } else { 0 }
+            + if case.physics.shifting > 0.0 {
+                std::mem::size_of::<SupportSums>() + 1
+            } else {
+                0
+            };
         let particles = 6 * 8 + 4;
         let state = 2 * particles
             + 3 * std::mem::size_of::<Rate>()
@@ -175,7 +191,8 @@ impl Resources {
             + 8
             + 5 * 8
             + 2 * 8
-            + 3 * 3 * 8;
+            + 3 * 3 * 8
+            + consistent;
         state as f64 + 36.0 + 48.0 + 50.0
     }
 
@@ -258,8 +275,9 @@ impl Resources {
             * ((top + 2.0 * support) / support).ceil();
         let grids = if walls > 0.0 { 2.0 } else { 1.0 };
         let checkpoints = case.output.checkpoint_interval.map_or(0.0, |_| 1.0);
+        let bytes_per_fluid = Self::bytes_per_fluid_particle(case);
         let memory_bytes = FIXED_MEMORY
-            + fluid * Self::bytes_per_fluid_particle()
+            + fluid * bytes_per_fluid
             + checkpoints * fluid * Self::checkpoint_bytes_per_fluid_particle(case)
             + walls * Self::bytes_per_wall_particle()
             + grids * cells * 12.0;
@@ -268,6 +286,7 @@ impl Resources {
             wall_particles: walls,
             grid_cells: cells,
             memory_bytes,
+            bytes_per_fluid,
             log_bytes: Self::log_bytes(case, fluid + walls)
                 + Self::checkpoint_log_bytes(case, fluid),
         }
@@ -307,7 +326,7 @@ impl Resources {
                     human_bytes(self.memory_bytes),
                     self.fluid_particles,
                     self.wall_particles,
-                    Self::bytes_per_fluid_particle(),
+                    self.bytes_per_fluid,
                     Self::bytes_per_wall_particle(),
                     human_bytes(avail as f64)
                 ));

@@ -104,8 +104,8 @@ pub struct Simulation {
     moments: Vec<Moments>,
     packed: Vec<Neighbour>,
     pressure_form: PressureForm,
-    /// The support sums of the last shifting pass (empty without shifting and with the
-    /// symmetric pressure gradient).
+    /// The support sums of the last shifting pass (empty without shifting: a consistent
+    /// gradient reads only the supports of them).
     support_sums: Vec<SupportSums>,
     /// What the consistent pressure gradients read of those sums, by particle index.
     support: Vec<Support>,
@@ -403,7 +403,7 @@ impl Simulation {
             support_pass(
                 self.kernel,
                 (&self.grid, &self.packed, &self.particles, walls),
-                self.case.resolution.dp,
+                (self.case.resolution.dp, self.case.physics.shifting > 0.0),
                 (&mut self.support_sums, &mut self.support),
             );
         }
@@ -593,7 +593,7 @@ impl Simulation {
         support_pass(
             self.kernel,
             (&self.grid, &self.packed, &self.particles, walls),
-            self.case.resolution.dp,
+            (self.case.resolution.dp, self.case.physics.shifting > 0.0),
             (&mut self.support_sums, &mut self.support),
         );
     }
@@ -692,7 +692,9 @@ impl Simulation {
 }
 
 /// The [`support_sums`] of the fluid at its current positions (`grid` and `packed` at those
-/// positions, with the wall particles and their grid), and the [`Support`] read of them.
+/// positions, with the wall particles and their grid), and the [`Support`] read of them. The
+/// sums are kept for the shift, which reads them next; without shifting nothing does, and they
+/// are freed (144 bytes a particle, which would otherwise stay allocated for the whole run).
 fn support_pass(
     kernel: KernelChoice,
     (grid, packed, p, walls): (
@@ -701,13 +703,16 @@ fn support_pass(
         &Particles,
         Option<(&WallParticles, &CellGrid)>,
     ),
-    dp: f64,
+    (dp, shifting): (f64, bool),
     (sums, support): (&mut Vec<SupportSums>, &mut Vec<Support>),
 ) {
     with_kernel!(kernel, |k| support_sums(
         &k, grid, packed, p, walls, dp, sums
     ));
     sums.par_iter().map(Support::from).collect_into_vec(support);
+    if !shifting {
+        *sums = Vec::new();
+    }
 }
 
 /// The pair loop as the integrator's system: every evaluation it asks for advances the state,
