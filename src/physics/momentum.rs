@@ -92,8 +92,10 @@ pub enum PressureForm {
     /// no R before it and takes the correction without the ordering term.
     ///
     /// Measured (22 Dec, as the `consistent` preset, with ν = 1e-4 m²/s laminar viscosity): the
-    /// suite's tank at rest settles to about the rest target (max |v| from 5 to 10 s 0.0086 and,
-    /// after a change of rounding only, 0.0109 √(g h), against 0.01; no energy created), and
+    /// suite's tank at rest comes to about the rest target (max |v| from 5 to 10 s 0.0086 and,
+    /// after a change of rounding only, 0.0109 √(g h), against 0.01; no energy created) but does
+    /// not settle further: from 10 to 20 s it moves at 0.011–0.017 √(g h), where `modern`'s falls
+    /// to 0.0005; and
     /// flap kh 1.0 at 2·dp loses 1.37 ± 0.33 % of its height per wavelength against the
     /// pair-averaged form's 2.39 (kh 1.5 at the suite resolution: 1.82 against 2.96). Not from
     /// a paper: the filter is this project's; the remainder is Eq. (12)'s
