@@ -135,6 +135,22 @@ fn channel_data(log: &StoredLog) -> BTreeMap<String, Vec<(u64, u64, Vec<u8>)>> {
     by_topic
 }
 
+/// Every channel of the log at `resumed` but `/checkpoint` holds exactly the messages of the one
+/// at `straight`.
+fn assert_same_channels(straight: &Path, resumed: &Path, label: &str) {
+    let (a, b) = (
+        channel_data(&read_stored(straight).unwrap()),
+        channel_data(&read_stored(resumed).unwrap()),
+    );
+    assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
+    for (topic, msgs) in &a {
+        assert!(
+            msgs == &b[topic],
+            "{label}: {topic} differs from the straight run"
+        );
+    }
+}
+
 /// Run T straight through; separately run the same case in a child killed with SIGKILL once a
 /// checkpoint at or beyond T/2 is flushed, and resume it: `wavetank-analyze diff` with zero
 /// tolerance finds the two logs identical, checkpoints included, although the straight run
@@ -305,15 +321,7 @@ fn an_interrupted_run_resumes_exactly() {
         0,
     );
     assert!(hash(&stopped) == before, "resume changed the old log");
-    let (a, b) = (
-        read_stored(&straight).unwrap(),
-        read_stored(&resumed).unwrap(),
-    );
-    let (a, b) = (channel_data(&a), channel_data(&b));
-    assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
-    for (topic, msgs) in &a {
-        assert!(msgs == &b[topic], "{topic} differs from the straight run");
-    }
+    assert_same_channels(&straight, &resumed, "interrupted");
     // The checkpoints: the straight run's, plus the one of the stop.
     let mut cps = checkpoints(&straight);
     if !cps.contains(&last) {
@@ -612,17 +620,7 @@ fn consistent_and_shifted_runs_resume_exactly() {
         let last = checkpoints(&half).last().unwrap().clone();
         assert!(!last.support.is_empty() && !last.support_interior.is_empty());
         assert_eq!(last.remainder.is_empty(), gradient.is_some(), "{name}");
-        let (a, b) = (
-            channel_data(&read_stored(&straight).unwrap()),
-            channel_data(&read_stored(&resumed).unwrap()),
-        );
-        assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
-        for (topic, msgs) in &a {
-            assert!(
-                msgs == &b[topic],
-                "{name}: {topic} differs from the straight run"
-            );
-        }
+        assert_same_channels(&straight, &resumed, name);
         checkpoints_keep_the_contract(&straight, T);
     }
 }
