@@ -171,16 +171,11 @@ impl Resources {
     /// shift's support sums and surface flags.
     pub fn bytes_per_fluid_particle(case: &Case) -> f64 {
         let (supports, filtered) = Self::handed_on(case);
-        let consistent = if supports {
-            std::mem::size_of::<Moments>() + 2 * std::mem::size_of::<Support>()
-        } else {
-            0
-        } + if filtered { 2 * 16 } else { 0 }
-            + if case.physics.shifting > 0.0 {
-                std::mem::size_of::<SupportSums>() + 1
-            } else {
-                0
-            };
+        let shifting = case.physics.shifting > 0.0;
+        let consistent = usize::from(supports)
+            * (std::mem::size_of::<Moments>() + 2 * std::mem::size_of::<Support>())
+            + usize::from(filtered) * 2 * 16
+            + usize::from(shifting) * (std::mem::size_of::<SupportSums>() + 1);
         let particles = 6 * 8 + 4;
         let state = 2 * particles
             + 3 * std::mem::size_of::<Rate>()
