@@ -4,7 +4,7 @@ use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
 
-use crate::case::{Boundary, Case, PressureGradient};
+use crate::case::{Boundary, Case, PressureGradient, Viscosity};
 use crate::error::CaseError;
 use crate::physics::rates::{Moments, Neighbour, Rate, Support};
 use crate::physics::shifting::SupportSums;
@@ -167,14 +167,15 @@ impl Resources {
     /// from (three times three f64; counted whether or not the case uses them, so the estimate
     /// stays an upper bound), and the snapshot being encoded (36 bytes packed, 48 base64, ~50
     /// JSON); and where the case uses them, the consistent gradients' moments and supports
-    /// (with the supports' reordered copy), the filtered form's remainder (likewise), and the
+    /// (with the supports' reordered copy), the filtered form's remainder and the filtered
+    /// viscosity's velocity average (likewise, and the moments these come from), and the
     /// shift's support sums and surface flags.
     pub fn bytes_per_fluid_particle(case: &Case) -> f64 {
-        let (supports, filtered) = Self::handed_on(case);
+        let (supports, averages) = Self::handed_on(case);
         let shifting = case.physics.shifting > 0.0;
-        let consistent = usize::from(supports)
-            * (std::mem::size_of::<Moments>() + 2 * std::mem::size_of::<Support>())
-            + usize::from(filtered) * 2 * 16
+        let consistent = usize::from(supports || averages > 0) * std::mem::size_of::<Moments>()
+            + usize::from(supports) * 2 * std::mem::size_of::<Support>()
+            + averages * 2 * 16
             + usize::from(shifting) * (std::mem::size_of::<SupportSums>() + 1);
         let particles = 6 * 8 + 4;
         let state = 2 * particles
@@ -193,36 +194,43 @@ impl Resources {
 
     /// What checkpoints add per fluid particle, bytes: the copy of the state kept before each
     /// step (the `Particles` arrays, the rates and the kernel correction: 108; the consistent
-    /// gradients' supports and remainder), and a checkpoint being written (its raw bytes a
+    /// gradients' supports, the remainder and the velocity average), and a checkpoint being written (its raw bytes a
     /// particle, [`Self::checkpoint_raw_bytes`], base64 in the message and again in its JSON,
     /// plus one array's raw bytes: 8).
     pub fn checkpoint_bytes_per_fluid_particle(case: &Case) -> f64 {
-        let (supports, filtered) = Self::handed_on(case);
+        let (supports, averages) = Self::handed_on(case);
         let copy = 6 * 8
             + 4
             + std::mem::size_of::<Rate>()
             + 3 * 8
             + usize::from(supports) * std::mem::size_of::<Support>()
-            + usize::from(filtered) * 16;
+            + averages * 16;
         copy as f64 + 2.0 * Self::base64(Self::checkpoint_raw_bytes(case)) + 8.0
     }
 
-    /// Whether a case hands the consistent gradients' supports on between steps, and the
-    /// filtered gradient's remainder.
-    fn handed_on(case: &Case) -> (bool, bool) {
+    /// Whether a case hands the consistent gradients' supports on between steps, and how many
+    /// of the two averaged vector fields (the filtered gradient's remainder, the filtered
+    /// viscosity's ⟨v⟩).
+    fn handed_on(case: &Case) -> (bool, usize) {
         let gradient = case.physics.pressure_gradient;
+        let filtered_viscosity = matches!(
+            case.physics.viscosity,
+            Viscosity::Laminar { filtered: true, .. }
+        );
         (
             case.physics.shifting > 0.0 || gradient != PressureGradient::Symmetric,
-            gradient == PressureGradient::PairAveragedFiltered,
+            usize::from(gradient == PressureGradient::PairAveragedFiltered)
+                + usize::from(filtered_viscosity),
         )
     }
 
     /// A checkpoint's bytes per fluid particle before base64: the particles, the rates and the
     /// kernel correction (100; the correction's 24 counted whether used or not), the supports'
-    /// moment and interior flag (25) and the remainder (16) where the case hands them on.
+    /// moment and interior flag (25), and the remainder and velocity average (16 each) where
+    /// the case hands them on.
     fn checkpoint_raw_bytes(case: &Case) -> f64 {
-        let (supports, filtered) = Self::handed_on(case);
-        100.0 + if supports { 25.0 } else { 0.0 } + if filtered { 16.0 } else { 0.0 }
+        let (supports, averages) = Self::handed_on(case);
+        100.0 + if supports { 25.0 } else { 0.0 } + 16.0 * averages as f64
     }
 
     /// Base64's length for `raw` bytes.

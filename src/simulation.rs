@@ -53,6 +53,8 @@ pub struct SolverState {
     pub support: Vec<Support>,
     /// The filtered gradient's remainder R of the last evaluation (empty for the other forms).
     pub remainder: Vec<(f64, f64)>,
+    /// The filtered viscosity's ⟨v⟩ of the last evaluation (empty without it).
+    pub velocity_average: Vec<(f64, f64)>,
     /// Flap power at the last evaluation (the leapfrog's trapezoid), W per m.
     pub last_power: f64,
     /// The first stable time step, the instability check's reference.
@@ -115,6 +117,9 @@ pub struct Simulation {
     /// in a neighbour pass of its own after it (the particles have moved by a small fraction
     /// of dp in between, as for the correction B).
     remainder: Vec<(f64, f64)>,
+    /// The filtered viscosity's kernel average ⟨v⟩_i from the last evaluation that advanced the
+    /// state (empty without it), handed on for the same reason as the remainder.
+    velocity_average: Vec<(f64, f64)>,
     /// Whether each particle has a surface particle within its support (shifting only).
     near_surface: Vec<bool>,
     integrator: Integrator,
@@ -182,13 +187,14 @@ impl Simulation {
                     c: ph.sound_speed,
                 })
             }
-            Viscosity::Laminar { nu } => {
+            Viscosity::Laminar { nu, filtered } => {
                 if nu > 0.0 {
                     dt_fixed = dt_fixed.min(0.125 * h * h / nu);
                 }
                 ViscousTerm::Laminar(LaminarViscosity {
                     nu,
                     eta2: 0.01 * h * h,
+                    filtered,
                 })
             }
         };
@@ -241,6 +247,7 @@ impl Simulation {
             support_sums: Vec::new(),
             support: Vec::new(),
             remainder: Vec::new(),
+            velocity_average: Vec::new(),
             near_surface: Vec::new(),
             integrator: Integrator::new(ph.integrator),
             scratch: Vec::new(),
@@ -415,6 +422,7 @@ impl Simulation {
             correction: &self.correction,
             support: &self.support,
             remainder: &self.remainder,
+            velocity_average: &self.velocity_average,
         };
         with_kernel!(self.kernel, |kernel| {
             let terms = Terms {
@@ -432,6 +440,12 @@ impl Simulation {
                 .par_iter()
                 .map(|m| m.remainder)
                 .collect_into_vec(&mut self.remainder);
+        }
+        if viscosity.is_filtered() && advancing {
+            self.moments
+                .par_iter()
+                .map(|m| m.velocity_average)
+                .collect_into_vec(&mut self.velocity_average);
         }
         if strength > 0.0 && advancing {
             self.moments
@@ -515,6 +529,7 @@ impl Simulation {
         into.correction.clone_from(&self.correction);
         into.support.clone_from(&self.support);
         into.remainder.clone_from(&self.remainder);
+        into.velocity_average.clone_from(&self.velocity_average);
         into.last_power = self.last_power;
         into.first_dt = self.first_dt;
     }
@@ -548,6 +563,9 @@ impl Simulation {
         if !s.remainder.is_empty() && s.remainder.len() != n {
             return Err("the checkpoint's remainder does not match its particles".into());
         }
+        if !s.velocity_average.is_empty() && s.velocity_average.len() != n {
+            return Err("the checkpoint's velocity average does not match its particles".into());
+        }
         self.particles = s.particles;
         self.t = s.t;
         self.step = s.step;
@@ -571,6 +589,11 @@ impl Simulation {
         };
         self.remainder = if self.pressure_form == PressureForm::PairAveragedFiltered {
             s.remainder
+        } else {
+            Vec::new()
+        };
+        self.velocity_average = if self.viscosity.is_filtered() {
+            s.velocity_average
         } else {
             Vec::new()
         };
@@ -676,6 +699,13 @@ impl Simulation {
         if !self.remainder.is_empty() {
             let r = order.iter().map(|&o| self.remainder[o as usize]).collect();
             self.remainder = r;
+        }
+        if !self.velocity_average.is_empty() {
+            let a = order
+                .iter()
+                .map(|&o| self.velocity_average[o as usize])
+                .collect();
+            self.velocity_average = a;
         }
         self.grid_current = false;
     }

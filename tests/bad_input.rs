@@ -273,6 +273,12 @@ fn wrong_types() {
         c["physics"]["viscosity"] =
             json!({"kind": "artificial", "alpha": "0.1", "beta": 0, "tau": 0.001})
     });
+    refuse_with(
+        "type-filtered",
+        "physics.viscosity.filtered",
+        "expected a boolean",
+        |c| c["physics"]["viscosity"] = json!({"kind": "laminar", "nu": 1e-3, "filtered": 1}),
+    );
     refuse("type-kp", "physics.boundary.kp", |c| {
         c["physics"]["boundary"] = json!({"kind": "penalty", "kp": null, "kd": 100})
     });

@@ -563,8 +563,8 @@ fn rewrite(from: &Path, to: &Path, keys: &[(&str, &str)], edit: impl Fn(&str, &[
 }
 
 /// The consistent pressure gradients and δ⁺ shifting hand state on between steps beyond the
-/// particles (the supports, taken before the shift, and the filtered gradient's remainder R);
-/// checkpoints hold it, so such a run, stopped at T/2 and resumed to T, writes every channel
+/// particles (the supports, taken before the shift, the filtered gradient's remainder R, and
+/// the filtered viscosity's velocity average ⟨v⟩); checkpoints hold it, so such a run, stopped at T/2 and resumed to T, writes every channel
 /// exactly as the run straight to T does: for the `consistent` preset, with shifting, and for
 /// the pair-averaged form.
 #[test]
@@ -620,14 +620,16 @@ fn consistent_and_shifted_runs_resume_exactly() {
         let last = checkpoints(&half).last().unwrap().clone();
         assert!(!last.support.is_empty() && !last.support_interior.is_empty());
         assert_eq!(last.remainder.is_empty(), gradient.is_some(), "{name}");
+        assert!(!last.velocity_average.is_empty(), "{name}");
         assert_same_channels(&straight, &resumed, name);
         checkpoints_keep_the_contract(&straight, T);
     }
 }
 
 /// A checkpoint of a consistent run written before checkpoints held the supports and the
-/// remainder (here: those fields emptied, as an older wavetank wrote them) cannot be continued
-/// exactly: resume says so and writes nothing, unless --allow-mismatch.
+/// remainder, or the velocity average (here: those fields emptied, as an older wavetank wrote
+/// them) cannot be continued exactly: resume says so and writes nothing, unless
+/// --allow-mismatch.
 #[test]
 fn resume_refuses_a_consistent_checkpoint_without_its_supports() {
     let _lock = serial();
@@ -639,34 +641,47 @@ fn resume_refuses_a_consistent_checkpoint_without_its_supports() {
     let case = write_case(&dir, &c);
     let log = dir.join("new.mcap");
     common::run_solver(&case, &log, None);
-    let old = dir.join("old.mcap");
-    strip_supports(&log, &old);
-    let before = hash(&old);
-    let out = dir.join("never.mcap");
-    let args = [
-        old.to_str().unwrap(),
-        "--out",
-        out.to_str().unwrap(),
-        "--duration",
-        "0.3",
+    let stripped: [(&str, &[&str], &str); 2] = [
+        (
+            "supports",
+            &["support", "support_interior", "remainder"],
+            "does not hold the supports",
+        ),
+        (
+            "average",
+            &["velocity_average"],
+            "does not hold the velocity average",
+        ),
     ];
-    let stderr = resume(&args, 2);
-    assert!(stderr.contains("does not hold the supports"), "{stderr}");
-    assert!(!out.exists());
-    assert!(hash(&old) == before);
-    resume(&[&args[..], &["--allow-mismatch"]].concat(), 0);
-    assert!(run_record(&out)["mismatch"].contains("does not hold the supports"));
+    for (name, keys, why) in stripped {
+        let old = dir.join(format!("old-{name}.mcap"));
+        strip_checkpoints(&log, &old, keys);
+        let before = hash(&old);
+        let out = dir.join(format!("never-{name}.mcap"));
+        let args = [
+            old.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+            "--duration",
+            "0.3",
+        ];
+        let stderr = resume(&args, 2);
+        assert!(stderr.contains(why), "{name}: {stderr}");
+        assert!(!out.exists(), "{name}");
+        assert!(hash(&old) == before, "{name}");
+        resume(&[&args[..], &["--allow-mismatch"]].concat(), 0);
+        assert!(run_record(&out)["mismatch"].contains(why), "{name}");
+    }
 }
 
-/// Copy the log at `from` to `to` with every checkpoint's `support`, `support_interior` and
-/// `remainder` emptied.
-fn strip_supports(from: &Path, to: &Path) {
+/// Copy the log at `from` to `to` with the fields `keys` of every checkpoint emptied.
+fn strip_checkpoints(from: &Path, to: &Path, keys: &[&str]) {
     rewrite(from, to, &[], |topic, data| {
         if topic != messages::TOPIC_CHECKPOINT {
             return data.to_vec();
         }
         let mut c: Value = serde_json::from_slice(data).unwrap();
-        for key in ["support", "support_interior", "remainder"] {
+        for key in keys {
             c[key] = "".into();
         }
         serde_json::to_vec(&c).unwrap()

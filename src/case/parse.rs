@@ -122,7 +122,7 @@ impl CaseInput {
         // So does the consistent preset's viscosity, unless the viscosity was given.
         if self.scheme == SchemeName::Consistent && o.viscosity.is_none() {
             let nu = Physics::consistent_viscosity(p.gravity, self.tank.water_depth);
-            p.viscosity = Viscosity::Laminar { nu };
+            p.viscosity = Viscosity::Laminar { nu, filtered: true };
         }
         let mut case = Case {
             name: self.name,
@@ -161,8 +161,13 @@ pub(super) fn describe(v: &Value) -> String {
     }
 }
 
-/// Each kind of a tagged block with the keys it takes.
-type TaggedKinds = &'static [(&'static str, &'static [&'static str])];
+/// Each kind of a tagged block with the keys it takes: numbers, required, and switches
+/// (booleans, optional).
+type TaggedKinds = &'static [(
+    &'static str,
+    &'static [&'static str],
+    &'static [&'static str],
+)];
 
 /// Keys each `kind` of the internally tagged `physics` blocks takes. Serde ignores extra keys
 /// on a unit variant (`{"kind": "adami", "kp": 1}`) and loses the field path inside a tagged
@@ -171,13 +176,17 @@ const TAGGED: [(&str, TaggedKinds); 2] = [
     (
         "viscosity",
         &[
-            ("artificial", &["alpha", "beta", "tau"]),
-            ("laminar", &["nu"]),
+            ("artificial", &["alpha", "beta", "tau"], &[]),
+            ("laminar", &["nu"], &["filtered"]),
         ],
     ),
     (
         "boundary",
-        &[("penalty", &["kp", "kd"]), ("adami", &[]), ("mdbc", &[])],
+        &[
+            ("penalty", &["kp", "kd"], &[]),
+            ("adami", &[], &[]),
+            ("mdbc", &[], &[]),
+        ],
     ),
 ];
 
@@ -238,7 +247,7 @@ fn check_shape(value: &Value) -> Result<(), CaseError> {
             let Some(Value::String(kind)) = m.get("kind") else {
                 continue; // serde names the missing or mistyped `kind`
             };
-            let Some((_, keys)) = kinds.iter().find(|(k, _)| k == kind) else {
+            let Some((_, keys, switches)) = kinds.iter().find(|(k, _, _)| k == kind) else {
                 continue; // serde lists the known kinds
             };
             let path = format!("physics.{block}");
@@ -246,11 +255,21 @@ fn check_shape(value: &Value) -> Result<(), CaseError> {
                 if k == "kind" {
                     continue;
                 }
+                if switches.contains(&k.as_str()) {
+                    if !v.is_boolean() {
+                        return field(
+                            &format!("{path}.{k}"),
+                            format!("invalid type: {}, expected a boolean", describe(v)),
+                        );
+                    }
+                    continue;
+                }
                 if !keys.contains(&k.as_str()) {
-                    let expected = if keys.is_empty() {
+                    let expected = if keys.is_empty() && switches.is_empty() {
                         "no other keys".to_string()
                     } else {
                         keys.iter()
+                            .chain(switches.iter())
                             .map(|k| format!("`{k}`"))
                             .collect::<Vec<_>>()
                             .join(", ")

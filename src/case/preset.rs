@@ -26,13 +26,14 @@ impl Physics {
         round_sig(10.0 * (gravity * water_depth.max(0.0)).sqrt(), 3)
     }
 
-    /// The consistent preset's kinematic viscosity, m²/s: ν = √(g h³) / 2800, to three digits
-    /// (1e-4 at h = 0.2 m, where it was chosen: lower let the disorder grow, higher damps the
-    /// waves by Lamb's 2 ν k² / c_g). A fixed Reynolds number √(g h³)/ν keeps the damping per
-    /// wavelength the same in every tank of the same kh and h/dp (Froude similarity), as
-    /// `modern`'s artificial viscosity, α h' c0 / 8 with c0 ∝ √(g h), does. It does not vanish
-    /// with dp as that one does: ν = dp √(g h)/175, equal at 2·dp of the flap cases, left the
-    /// suite's tank at rest agitated at its 6.4e-5 (docs/validation-notes.md).
+    /// The consistent preset's kinematic viscosity, m²/s: ν = √(g h³) / 280, to three digits
+    /// (1e-3 at h = 0.2 m, where it was chosen), for the filtered laminar viscosity, which acts
+    /// on the velocity's particle-scale part only. A fixed Reynolds number √(g h³)/ν keeps the
+    /// damping the same in every tank of the same kh and h/dp (Froude similarity), as
+    /// `modern`'s artificial viscosity, α h' c0 / 8 with c0 ∝ √(g h), does. On the whole
+    /// velocity, 1e-4 was the least that kept the tank at rest calm, and it cost the waves
+    /// Lamb's 2 ν k² / c_g (2.25 %/λ at kh 2.0); filtered, ten times that keeps the tank at rest
+    /// calmer and costs the waves less (docs/validation-notes.md, 22 Dec 2026, fifth session).
     pub fn consistent_viscosity(gravity: f64, water_depth: f64) -> f64 {
         round_sig(
             (gravity * water_depth.max(0.0).powi(3)).sqrt() / CONSISTENT_REYNOLDS,
@@ -111,13 +112,14 @@ fn consistent(water_depth: f64) -> Physics {
         pressure_gradient: PressureGradient::PairAveragedFiltered,
         viscosity: Viscosity::Laminar {
             nu: Physics::consistent_viscosity(STANDARD_GRAVITY, water_depth),
+            filtered: true,
         },
         ..modern(water_depth)
     }
 }
 
 /// The depth Reynolds number √(g h³)/ν of the consistent preset's viscosity.
-const CONSISTENT_REYNOLDS: f64 = 2800.0;
+const CONSISTENT_REYNOLDS: f64 = 280.0;
 
 /// Round to `digits` significant digits, so a derived preset value reads well in the log.
 fn round_sig(x: f64, digits: i32) -> f64 {

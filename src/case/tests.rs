@@ -276,7 +276,7 @@ fn resolved_case_round_trips() {
 
 #[test]
 fn consistent_viscosity_keeps_its_reynolds_number_and_yields_to_a_given_one() {
-    let nu = |depth: f64, sets: &[&str]| {
+    let viscosity = |depth: f64, sets: &[&str]| {
         let mut v = quickstart();
         v["tank"]["water_depth"] = depth.into();
         v["tank"]["height"] = (2.0 * depth).into();
@@ -286,16 +286,20 @@ fn consistent_viscosity_keeps_its_reynolds_number_and_yields_to_a_given_one() {
             .collect();
         let case = Case::from_json_with_sets(&v.to_string(), &sets).unwrap();
         match case.physics.viscosity {
-            Viscosity::Laminar { nu } => nu,
+            Viscosity::Laminar { nu, filtered } => (nu, filtered),
             other => panic!("the consistent preset's viscosity is laminar, not {other:?}"),
         }
     };
-    // √(g h³)/2800 to three digits: 1e-4 m²/s at the suite's 0.2 m, h^1.5 times that elsewhere.
-    assert_eq!(nu(0.2, &[]), 1e-4);
-    assert!((nu(0.8, &[]) / 8e-4 - 1.0).abs() < 5e-3, "{}", nu(0.8, &[]));
-    // It follows the gravity used, and a given viscosity stands.
+    let nu = |depth: f64, sets: &[&str]| viscosity(depth, sets).0;
+    // √(g h³)/280 to three digits, filtered: 1e-3 m²/s at the suite's 0.2 m, h^1.5 times
+    // that elsewhere.
+    assert_eq!(viscosity(0.2, &[]), (1e-3, true));
+    assert!((nu(0.8, &[]) / 8e-3 - 1.0).abs() < 5e-3, "{}", nu(0.8, &[]));
+    // It follows the gravity used, and a given viscosity stands, plain unless it says so.
     let light = nu(0.2, &["physics.gravity=2.4525"]);
-    assert!((light / 5e-5 - 1.0).abs() < 5e-3, "{light}");
+    assert!((light / 5e-4 - 1.0).abs() < 5e-3, "{light}");
     let given = r#"physics.viscosity={"kind":"laminar","nu":3e-5}"#;
-    assert_eq!(nu(0.2, &[given]), 3e-5);
+    assert_eq!(viscosity(0.2, &[given]), (3e-5, false));
+    let given = r#"physics.viscosity={"kind":"laminar","nu":3e-5,"filtered":true}"#;
+    assert_eq!(viscosity(0.2, &[given]), (3e-5, true));
 }

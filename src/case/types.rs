@@ -151,8 +151,14 @@ pub enum KernelName {
 pub enum Viscosity {
     /// Monaghan (1992) artificial viscosity, Eq. (13); `tau` is a length (μ's r² + τ²).
     Artificial { alpha: f64, beta: f64, tau: f64 },
-    /// Morris et al. (1997) laminar viscosity with kinematic viscosity `nu`, m²/s.
-    Laminar { nu: f64 },
+    /// Morris et al. (1997) laminar viscosity with kinematic viscosity `nu`, m²/s; with
+    /// `filtered` it acts only on the velocity less its kernel average, the particle-scale part
+    /// (see [`crate::physics::viscosity::LaminarViscosity`]).
+    Laminar {
+        nu: f64,
+        #[serde(default)]
+        filtered: bool,
+    },
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -342,7 +342,7 @@ impl Case {
                 in_range("physics.viscosity.beta", beta, lo, hi, true)?;
                 positive("physics.viscosity.tau", tau)?;
             }
-            Viscosity::Laminar { nu } => {
+            Viscosity::Laminar { nu, .. } => {
                 let (lo, hi) = LAMINAR_NU_RANGE;
                 in_range("physics.viscosity.nu", nu, lo, hi, true)?
             }

@@ -120,6 +120,31 @@ impl Kernel for WendlandC2 {
     }
 }
 
+/// A kernel (Shepard) average ⟨f⟩_i = Σ_j V_j W_ij f_j / Σ_j V_j W_ij of a vector field f, as
+/// a pair loop sums it: start with particle i's own term, add each neighbour's.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct KernelAverage {
+    x: f64,
+    y: f64,
+    weight: f64,
+}
+
+impl KernelAverage {
+    /// Add f_j with weight V_j W_ij.
+    #[inline]
+    pub fn add(&mut self, weight: f64, f: (f64, f64)) {
+        self.x += weight * f.0;
+        self.y += weight * f.1;
+        self.weight += weight;
+    }
+
+    /// ⟨f⟩.
+    #[inline]
+    pub fn mean(&self) -> (f64, f64) {
+        (self.x / self.weight, self.y / self.weight)
+    }
+}
+
 /// The kernel chosen by the case. The pair loop is monomorphised per kernel; this enum only
 /// dispatches once per evaluation (and per sample for gauges).
 #[derive(Debug, Clone, Copy)]

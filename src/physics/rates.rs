@@ -19,7 +19,7 @@ use crate::geometry::TankWalls;
 use crate::neighbours::CellGrid;
 use crate::particles::Particles;
 use crate::particles::KIND_FLAP;
-use crate::physics::kernel::Kernel;
+use crate::physics::kernel::{Kernel, KernelAverage};
 use crate::physics::wall_particles::WallParticles;
 
 /// Rates of change of one particle, and what it does to the flap.
@@ -260,6 +260,7 @@ impl From<&SupportSums> for Support {
             total: s.moment,
             fluid: s.fluid_moment,
             remainder: (0.0, 0.0),
+            velocity_average: (0.0, 0.0),
         })
     }
 }
@@ -283,14 +284,16 @@ impl Support {
 }
 
 /// A particle's kernel moment matrix A_i (see [`super::kernel_correction`]) over its fluid
-/// and wall neighbours, and over its fluid neighbours alone, as the pair loop sums them; and
-/// for the filtered pair-averaged form the remainder R_i of Eq. (12) that its correction
-/// removed (see [`PressureForm::PairAveragedFiltered`]; zero otherwise).
+/// and wall neighbours, and over its fluid neighbours alone, as the pair loop sums them; for
+/// the filtered pair-averaged form the remainder R_i of Eq. (12) that its correction removed
+/// (see [`PressureForm::PairAveragedFiltered`]; zero otherwise); and for the filtered laminar
+/// viscosity the kernel average ⟨v⟩_i of the velocity (zero otherwise).
 #[derive(Debug, Clone, Copy, Default, PartialEq)]
 pub struct Moments {
     pub total: Moment,
     pub fluid: Moment,
     pub remainder: (f64, f64),
+    pub velocity_average: (f64, f64),
 }
 
 /// The wall treatment the pair loop applies.
@@ -333,12 +336,15 @@ pub struct Own<'a> {
     /// (empty for the other forms, and before the first evaluation): the field whose kernel
     /// average the ordering term subtracts (see [`PressureForm::PairAveragedFiltered`]).
     pub remainder: &'a [(f64, f64)],
+    /// The filtered viscosity's ⟨v⟩ of the last advancing evaluation, by particle index (empty
+    /// without it, and before the first evaluation: the viscosity then acts on v itself).
+    pub velocity_average: &'a [(f64, f64)],
 }
 
 /// Compute the rate of every fluid particle into `out`; `packed` is the fluid [`pack`]ed in
-/// `grid`'s cell order. With kernel gradient correction or a consistent pressure gradient, each
-/// particle's kernel moment matrices go into `moments` (the next evaluation's B_i, or its
-/// [`Support`]); otherwise `moments` is left alone.
+/// `grid`'s cell order. With kernel gradient correction, a consistent pressure gradient or the
+/// filtered viscosity, each particle's [`Moments`] go into `moments` (the next evaluation's
+/// B_i, its [`Support`], ⟨v⟩); otherwise `moments` is left alone.
 pub fn fluid_rates<K: Kernel>(
     terms: &Terms<K>,
     grid: &CellGrid,
@@ -350,10 +356,14 @@ pub fn fluid_rates<K: Kernel>(
 ) {
     let all = 0..p.len();
     match (terms.pressure, own.correction.is_empty()) {
-        (PressureForm::Symmetric, true) => all
+        (PressureForm::Symmetric, true) if !terms.viscosity.is_filtered() => all
             .into_par_iter()
             .map(|i| particle_rate::<K, PLAIN>(terms, grid, packed, p, own, i).0)
             .collect_into_vec(out),
+        (PressureForm::Symmetric, true) => all
+            .into_par_iter()
+            .map(|i| particle_rate::<K, PLAIN>(terms, grid, packed, p, own, i))
+            .unzip_into_vecs(out, moments),
         (PressureForm::Symmetric, false) => all
             .into_par_iter()
             .map(|i| particle_rate::<K, CORRECTED>(terms, grid, packed, p, own, i))
@@ -403,16 +413,21 @@ fn particle_rate<K: Kernel, const PRESSURE: u8>(
     let mut moment = Moment::default();
     let mut remainder = (0.0, 0.0);
     let filtered = PRESSURE == CONSISTENT && terms.pressure == PressureForm::PairAveragedFiltered;
-    // The filtered form's kernel average of the last R, Σ_j V_j W_ij R_j and Σ_j V_j W_ij
-    // (i included).
+    // V_i W_ii, particle i's own weight in the kernel averages.
+    let own_weight = || terms.kernel.w(0.0) * p.mass[i] / rho_i;
+    // The filtered form's kernel average of the last R.
     let smoothing = filtered && !own.remainder.is_empty();
-    let mut average = if smoothing {
-        let v_i = terms.kernel.w(0.0) * p.mass[i] / rho_i;
-        let r_i = own.remainder[i];
-        (v_i * r_i.0, v_i * r_i.1, v_i)
-    } else {
-        (0.0, 0.0, 0.0)
-    };
+    let mut average = KernelAverage::default();
+    if smoothing {
+        average.add(own_weight(), own.remainder[i]);
+    }
+    // The filtered viscosity's: the last ⟨v⟩ it reads, and the new one it sums.
+    let filtered_viscosity = terms.viscosity.is_filtered();
+    let last_average = own.velocity_average.get(i).copied();
+    let mut velocity_average = KernelAverage::default();
+    if filtered_viscosity {
+        velocity_average.add(own_weight(), (vxi, vyi));
+    }
     let (mut visc_x, mut visc_y) = (0.0, 0.0);
     for_each_fluid_neighbour(grid, packed, p, i, support2, |nj, rij, r2| {
         let r_ij = r2.sqrt();
@@ -442,8 +457,14 @@ fn particle_rate<K: Kernel, const PRESSURE: u8>(
             ViscousTerm::Artificial(av) => av.pi(rij, vij, r2, rho_i, rho_j),
             ViscousTerm::Laminar(lv) => {
                 let c = lv.coefficient(m_j, r2 * f, r2, rho_i, rho_j);
-                visc_x += c * vij.0;
-                visc_y += c * vij.1;
+                let q = if lv.filtered {
+                    velocity_average.add(terms.kernel.w(r_ij) * vol_j, (nj.vx, nj.vy));
+                    particle_scale(vij, last_average, own.velocity_average, nj)
+                } else {
+                    vij
+                };
+                visc_x += c * q.0;
+                visc_y += c * q.1;
                 0.0
             }
         };
@@ -457,10 +478,7 @@ fn particle_rate<K: Kernel, const PRESSURE: u8>(
             remainder.1 += c * grad.1 - c * pair_grad.1;
             if smoothing {
                 let w = terms.kernel.w(r_ij) * vol_j;
-                let r_j = own.remainder[nj.index as usize];
-                average.0 += w * r_j.0;
-                average.1 += w * r_j.1;
-                average.2 += w;
+                average.add(w, own.remainder[nj.index as usize]);
             }
         } else if PRESSURE == CONSISTENT {
             moment.add(vol_j, rij, f);
@@ -481,8 +499,9 @@ fn particle_rate<K: Kernel, const PRESSURE: u8>(
         }
     });
     if smoothing {
-        r.ax -= remainder.0 - average.0 / average.2;
-        r.ay -= remainder.1 - average.1 / average.2;
+        let mean = average.mean();
+        r.ax -= remainder.0 - mean.0;
+        r.ay -= remainder.1 - mean.1;
     }
     r.ax += visc_x;
     r.ay += visc_y - terms.gravity;
@@ -506,8 +525,31 @@ fn particle_rate<K: Kernel, const PRESSURE: u8>(
             total,
             fluid,
             remainder,
+            velocity_average: if filtered_viscosity {
+                velocity_average.mean()
+            } else {
+                (0.0, 0.0)
+            },
         },
     )
+}
+
+/// The filtered viscosity's q_ij = ṽ_i − ṽ_j, ṽ = v − ⟨v⟩ with the last evaluation's ⟨v⟩
+/// (`last_i` for particle i, `last` by index); v_ij itself before the first.
+#[inline(always)]
+fn particle_scale(
+    vij: (f64, f64),
+    last_i: Option<(f64, f64)>,
+    last: &[(f64, f64)],
+    nj: &Neighbour,
+) -> (f64, f64) {
+    match last_i {
+        Some(a_i) => {
+            let a_j = last[nj.index as usize];
+            (vij.0 - (a_i.0 - a_j.0), vij.1 - (a_i.1 - a_j.1))
+        }
+        None => vij,
+    }
 }
 
 /// ∇W moved the fraction `s` of the way to inv((A_i + A_j)/2) ∇W where both particles are

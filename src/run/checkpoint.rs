@@ -4,8 +4,9 @@
 //! Scalars are JSON numbers (serde_json writes the shortest decimal that reads back to the
 //! same f64, and reads it back exactly with its `float_roundtrip` feature); the per-particle
 //! arrays are base64 of little-endian arrays, 76 bytes a particle before base64 (100 with the
-//! kernel correction, 117 with the consistent gradients' supports and remainder), which keeps a
-//! checkpoint of 100 k particles near 10 to 16 MB before zstd.
+//! kernel correction, 117 with the consistent gradients' supports and remainder, 133 with the
+//! filtered viscosity's average as well), which keeps a checkpoint of 100 k particles near 10
+//! to 18 MB before zstd.
 
 use base64::engine::general_purpose::STANDARD as B64;
 use base64::Engine;
@@ -84,6 +85,7 @@ pub(super) fn pack(state: &SolverState, out: &Sampler, clocks: &Clocks) -> Check
                 .collect::<Vec<u8>>(),
         ),
         remainder: f64s(state.remainder.iter().flat_map(|r| [&r.0, &r.1])),
+        velocity_average: f64s(state.velocity_average.iter().flat_map(|a| [&a.0, &a.1])),
     }
 }
 
@@ -131,14 +133,15 @@ pub fn unpack(c: &Checkpoint) -> Result<SolverState, String> {
             })
             .collect()
     };
-    let remainder = if c.remainder.is_empty() {
-        Vec::new()
-    } else {
-        read_f64s("remainder", &c.remainder, 2 * n)?
-            .chunks_exact(2)
-            .map(|r| (r[0], r[1]))
-            .collect()
+    let pairs = |field: &str, text: &str| -> Result<Vec<(f64, f64)>, String> {
+        if text.is_empty() {
+            return Ok(Vec::new());
+        }
+        let values = read_f64s(field, text, 2 * n)?;
+        Ok(values.chunks_exact(2).map(|r| (r[0], r[1])).collect())
     };
+    let remainder = pairs("remainder", &c.remainder)?;
+    let velocity_average = pairs("velocity_average", &c.velocity_average)?;
     let particles = Particles {
         x: arr("x", &c.x)?,
         y: arr("y", &c.y)?,
@@ -170,6 +173,7 @@ pub fn unpack(c: &Checkpoint) -> Result<SolverState, String> {
         correction,
         support,
         remainder,
+        velocity_average,
         last_power: c.last_power,
         first_dt: c.first_dt,
     })
