@@ -100,13 +100,13 @@ fn modern(water_depth: f64) -> Physics {
 
 /// `modern` with the filtered pair-averaged pressure gradient (the full correction, in the
 /// continuity equation as well, with the particle-scale part of Eq. (12)'s remainder as its
-/// ordering term; see [`crate::physics::momentum::PressureForm::PairAveragedFiltered`]) and a
-/// laminar viscosity in place of the artificial one. Issue 13, measured 22 Dec
-/// (docs/validation-notes.md): at 2·dp it loses 1.37, 1.65 and 3.13 % of the height per
-/// wavelength at kh 1.0, 1.5 and 2.0 against the pair-averaged form's 2.39, 3.35 and 5.04 and
-/// `modern`'s 2.84, 3.43 and 4.71, and the tank at rest and the dam break meet their targets.
-/// Without particle shifting: beside the full correction every shifting variant screened
-/// diverged.
+/// ordering term; see [`crate::physics::momentum::PressureForm::PairAveragedFiltered`]) and the
+/// filtered laminar viscosity in place of the artificial one (see
+/// [`crate::physics::viscosity::LaminarViscosity`]). Issue 13, measured 22 Dec
+/// (docs/validation-notes.md): at the suite resolution it loses 1.19 and 1.20 % of the height
+/// per wavelength at kh 1.0 and 2.0 against `modern`'s 3.37 and 5.97 and the plain viscosity's
+/// 1.35 and 2.87, and the tank at rest and the dam break meet their targets. Without particle
+/// shifting: beside the full correction every shifting variant screened diverged.
 fn consistent(water_depth: f64) -> Physics {
     Physics {
         pressure_gradient: PressureGradient::PairAveragedFiltered,
