@@ -194,9 +194,9 @@ impl Resources {
 
     /// What checkpoints add per fluid particle, bytes: the copy of the state kept before each
     /// step (the `Particles` arrays, the rates and the kernel correction: 108; the consistent
-    /// gradients' supports, the remainder and the velocity average), and a checkpoint being written (its raw bytes a
-    /// particle, [`Self::checkpoint_raw_bytes`], base64 in the message and again in its JSON,
-    /// plus one array's raw bytes: 8).
+    /// gradients' supports, the remainder and the velocity average), and a checkpoint being
+    /// written (its raw bytes a particle, [`Self::checkpoint_raw_bytes`], base64 in the message
+    /// and again in its JSON, plus one array's raw bytes: 8).
     pub fn checkpoint_bytes_per_fluid_particle(case: &Case) -> f64 {
         let (supports, averages) = Self::handed_on(case);
         let copy = 6 * 8

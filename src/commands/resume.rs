@@ -92,9 +92,10 @@ fn inspect(path: &Path, log: &StoredLog) -> Result<Resumable, String> {
 /// Why this checkpoint of this case cannot be continued exactly, if it cannot: δ⁺ shifting and
 /// the consistent pressure gradients hand the supports of one step's end (with shifting, taken
 /// before the shift) on to the next evaluation, the filtered gradient its remainder R as
-/// well, and the filtered viscosity the velocity average ⟨v⟩. Checkpoints hold them since 22 Dec 2026; one written before, after the first step,
-/// lacks them, and the continuation would recompute the supports at the shifted positions and
-/// start the ordering term afresh, drifting from the straight run.
+/// well, and the filtered viscosity the velocity average ⟨v⟩. Checkpoints hold them since 22
+/// Dec 2026; one written before, after the first step, lacks them, and the continuation would
+/// recompute the supports at the shifted positions and start the averages afresh, drifting
+/// from the straight run.
 fn not_held_by_checkpoint(case_json: &str, c: &Checkpoint) -> Option<String> {
     let case: serde_json::Value = serde_json::from_str(case_json).ok()?;
     let physics = &case["physics"];
@@ -104,24 +105,23 @@ fn not_held_by_checkpoint(case_json: &str, c: &Checkpoint) -> Option<String> {
     let supports = shifting > 0.0 || gradient != "symmetric";
     let filtered = gradient == "pair_averaged_filtered";
     let filtered_viscosity = physics["viscosity"]["filtered"].as_bool().unwrap_or(false);
-    let missing = if supports && after_first_step && c.support.is_empty() {
-        "the supports"
+    let gradients =
+        || format!("physics.shifting = {shifting} / physics.pressure_gradient = {gradient}");
+    let (settings, missing) = if supports && after_first_step && c.support.is_empty() {
+        (gradients(), "the supports")
     } else if filtered && after_first_step && c.remainder.is_empty() {
-        "the remainder R"
+        (gradients(), "the remainder R")
     } else if filtered_viscosity && after_first_step && c.velocity_average.is_empty() {
-        return Some(
-            "physics.viscosity.filtered: its checkpoint (written by an older wavetank) does not \
-             hold the velocity average ⟨v⟩ it hands on between steps, so the continuation would \
-             not be exact"
-                .into(),
-        );
+        (
+            "physics.viscosity.filtered".to_string(),
+            "the velocity average ⟨v⟩",
+        )
     } else {
         return None;
     };
     Some(format!(
-        "physics.shifting = {shifting} / physics.pressure_gradient = {gradient}: its checkpoint \
-         (written by an older wavetank) does not hold {missing} these hand on between steps, so \
-         the continuation would not be exact"
+        "{settings}: its checkpoint (written by an older wavetank) does not hold {missing} these \
+         hand on between steps, so the continuation would not be exact"
     ))
 }
 

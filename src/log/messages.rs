@@ -373,8 +373,8 @@ pub struct Checkpoint {
     pub remainder: String,
     /// float64[2n] little-endian, base64 (x, y per particle): the kernel average ⟨v⟩_i of the
     /// velocity at the last evaluation, whose particle-scale remainder v − ⟨v⟩ the filtered
-    /// laminar viscosity acts on; empty without it. (Absent from checkpoints written before
-    /// 22 Dec 2026.)
+    /// laminar viscosity acts on; empty without it. (Absent from checkpoints written before the
+    /// filtered viscosity, 22 Dec 2026.)
     #[serde(default)]
     #[schemars(extend("contentEncoding" = "base64"))]
     pub velocity_average: String,

@@ -33,20 +33,25 @@ impl ArtificialViscosity {
 ///
 /// `filtered` puts the velocity's particle-scale part ṽ = v − ⟨v⟩ in place of q_ij, so
 /// q_ij = ṽ_i − ṽ_j, with ⟨v⟩_i the kernel (Shepard) average of the fluid's velocity over i's
-/// support, i included (a [`KernelAverage`](super::kernel::KernelAverage)): the viscosity then acts on the scales the kernel
-/// does not resolve and hardly on the flow it does, as the variational multiscale method puts
-/// the dissipation in the unresolved scales alone (Hughes, Mazzei & Jansen 2000, Comput. Vis.
-/// Sci. 3, 47–59; the spectral vanishing viscosity of Tadmor 1989 is the same idea in Fourier
-/// space). Why: the consistent gradients need a viscosity to keep the particle arrangement
-/// calm (a tank at rest drifts without one), and on the whole velocity that viscosity damps a
-/// wave by Lamb's 2 ν k² / c_g per metre, 2.25 %/λ at kh 2.0 in a 0.2 m tank at ν = 1e-4. On a
-/// wave of wavenumber k the filter passes 1 − Ŵ(k) ≈ k² σ²/2, with σ² = 0.278 h'² the
-/// Wendland C2 kernel's second moment per direction: 7e-4 at kh 2.0 and h/dp = 32 (k h' =
-/// 0.07), while disorder of wavelength 4 dp keeps about half. (Near the surface, where the
-/// support is cut, the average is biased and the wave keeps more than that.) The
-/// term stays a sum of pair terms odd in i, j, so momentum is kept exactly. ⟨v⟩ is the
-/// average of the last evaluation that advanced the state, summed inside the pair loop rather
-/// than in a pass of its own (the particles have moved by a small fraction of dp since).
+/// support, i included (a [`KernelAverage`](super::kernel::KernelAverage)). The viscosity then
+/// acts on the scales the kernel does not resolve and hardly on the flow it does, as the
+/// variational multiscale method puts the dissipation in the unresolved scales alone (Hughes,
+/// Mazzei & Jansen 2000, Comput. Vis. Sci. 3, 47–59; the spectral vanishing viscosity of
+/// Tadmor 1989 is the same idea in Fourier space).
+///
+/// Why: the consistent gradients need a viscosity to keep the particle arrangement calm (a
+/// tank at rest drifts without one), and on the whole velocity that viscosity damps a wave by
+/// Lamb's 2 ν k² / c_g per metre, 2.25 %/λ at kh 2.0 in a 0.2 m tank at ν = 1e-4. On a wave of
+/// wavenumber k the filter passes 1 − Ŵ(k) ≈ k² σ²/2, with σ² = 0.278 h'² the Wendland C2
+/// kernel's second moment per direction: 7e-4 at kh 2.0 and the suite's dp = 0.0047 m (k h' =
+/// 0.07), while disorder of wavelength 4 dp keeps about half. Near the surface, where the
+/// support is cut, the average is biased and the wave keeps more than that.
+///
+/// The term stays a sum of pair terms odd in i, j, so momentum is kept exactly; its power has
+/// no sign (ṽ ≠ v), so unlike the plain term it is not dissipative by construction
+/// (docs/validation-notes.md measures what that does at rest). ⟨v⟩ is the average of the last
+/// evaluation that advanced the state, summed inside the pair loop rather than in a pass of its
+/// own (the particles have moved by a small fraction of dp since).
 #[derive(Debug, Clone, Copy)]
 pub struct LaminarViscosity {
     /// Kinematic viscosity ν, m²/s.
