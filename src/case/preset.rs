@@ -103,10 +103,11 @@ fn modern(water_depth: f64) -> Physics {
 /// ordering term; see [`crate::physics::momentum::PressureForm::PairAveragedFiltered`]) and the
 /// filtered laminar viscosity in place of the artificial one (see
 /// [`crate::physics::viscosity::LaminarViscosity`]). Issue 13, measured 22 Dec
-/// (docs/validation-notes.md): at the suite resolution it loses 1.19 and 1.20 % of the height
-/// per wavelength at kh 1.0 and 2.0 against `modern`'s 3.37 and 5.97 and the plain viscosity's
-/// 1.35 and 2.87, and the tank at rest and the dam break meet their targets. Without particle
-/// shifting: beside the full correction every shifting variant screened diverged.
+/// (docs/validation-notes.md): at the suite resolution it loses 1.19, 1.05 and 1.20 % of the
+/// height per wavelength at kh 1.0, 1.5 and 2.0 against `modern`'s 3.37, 4.32 and 5.97 and the
+/// plain viscosity's 1.35, 1.82 and 2.87, and the tank at rest and the dam break meet their
+/// targets. Without particle shifting: beside the full correction every shifting variant
+/// screened diverged.
 fn consistent(water_depth: f64) -> Physics {
     Physics {
         pressure_gradient: PressureGradient::PairAveragedFiltered,
