@@ -686,27 +686,11 @@ impl Simulation {
         self.neighbours();
         let order = self.grid.cell_order().to_vec();
         self.particles.permute(&order, &mut self.scratch);
-        let rates: Vec<Rate> = order.iter().map(|&o| self.rates[o as usize]).collect();
-        self.rates = rates;
-        if !self.correction.is_empty() {
-            let b = order.iter().map(|&o| self.correction[o as usize]).collect();
-            self.correction = b;
-        }
-        if !self.support.is_empty() {
-            let s = order.iter().map(|&o| self.support[o as usize]).collect();
-            self.support = s;
-        }
-        if !self.remainder.is_empty() {
-            let r = order.iter().map(|&o| self.remainder[o as usize]).collect();
-            self.remainder = r;
-        }
-        if !self.velocity_average.is_empty() {
-            let a = order
-                .iter()
-                .map(|&o| self.velocity_average[o as usize])
-                .collect();
-            self.velocity_average = a;
-        }
+        permute(&mut self.rates, &order);
+        permute(&mut self.correction, &order);
+        permute(&mut self.support, &order);
+        permute(&mut self.remainder, &order);
+        permute(&mut self.velocity_average, &order);
         self.grid_current = false;
     }
 
@@ -755,6 +739,15 @@ impl System for Simulation {
     fn evaluate(&mut self, t: f64, out: &mut Vec<Rate>) -> f64 {
         self.evaluations += 1;
         Simulation::evaluate(self, t, out, true)
+    }
+}
+
+/// Put a per-particle array handed on between evaluations in the new particle `order`
+/// (`v[i]` becomes the old `v[order[i]]`); an empty one (a term the case does not use) stays
+/// empty.
+fn permute<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
+    if !v.is_empty() {
+        *v = order.iter().map(|&o| v[o as usize]).collect();
     }
 }
 
