@@ -436,6 +436,10 @@ fn particle_rate<K: Kernel, const PRESSURE: u8>(
         let vij = (vxi - nj.vx, vyi - nj.vy);
         let (m_j, rho_j) = (nj.mass, nj.rho);
         let vol_j = m_j / rho_j;
+        // V_j W_ij, the weight both kernel averages give neighbour j, worked out by the first
+        // that needs it (a test per pair costs the schemes that need neither).
+        let mut weight_j = None;
+        let mut weight = || *weight_j.get_or_insert_with(|| terms.kernel.w(r_ij) * vol_j);
         // The filtered form's pair gradient G_ij, in the continuity equation as in Eq. (12).
         let pair_grad = if filtered {
             pair_gradient(own, i, nj, grad, 1.0)
@@ -458,7 +462,7 @@ fn particle_rate<K: Kernel, const PRESSURE: u8>(
             ViscousTerm::Laminar(lv) => {
                 let c = lv.coefficient(m_j, r2 * f, r2, rho_i, rho_j);
                 let q = if lv.filtered {
-                    velocity_average.add(terms.kernel.w(r_ij) * vol_j, (nj.vx, nj.vy));
+                    velocity_average.add(weight(), (nj.vx, nj.vy));
                     particle_scale(vij, last_average, own.velocity_average, nj)
                 } else {
                     vij
@@ -477,8 +481,7 @@ fn particle_rate<K: Kernel, const PRESSURE: u8>(
             remainder.0 += c * grad.0 - c * pair_grad.0;
             remainder.1 += c * grad.1 - c * pair_grad.1;
             if smoothing {
-                let w = terms.kernel.w(r_ij) * vol_j;
-                average.add(w, own.remainder[nj.index as usize]);
+                average.add(weight(), own.remainder[nj.index as usize]);
             }
         } else if PRESSURE == CONSISTENT {
             moment.add(vol_j, rij, f);
