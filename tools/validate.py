@@ -392,7 +392,7 @@ def consistent_targets(results):
     L = ["## Targets (consistent preset, finest resolution run)", "",
          "| target | case | dp (m) | measured | met |", "|---|---|---|---|---|"]
     row = lambda name, case, r, v, ok, spec: L.append(
-        f"| {name} | {case} | {r['dp']:g} | {fmt(v, spec)} | {'–' if v is None else ('yes' if ok(v) else '**no**')} |")
+        f"| {name} | {case} | {r['dp']:g} | {fmt(v, spec)} | {'–' if v is None or ok is None else ('yes' if ok(v) else '**no**')} |")
     for case in sorted({r["case"] for r in results if r["case"].startswith("flap")}):
         rs = rs_of(case)
         if not rs:
@@ -404,7 +404,7 @@ def consistent_targets(results):
             row("height decay over the first 5 λ ≤ 5 %", case, r, None if decay is None else 5 * decay, lambda v: v <= 5, "{:.1f} %")
             continue
         if case == "flap_kh0_5":
-            row("height decay (reported, not targeted)", case, r, decay, lambda v: True, "{:.2f} %/λ")
+            row("height decay (reported, not targeted)", case, r, decay, None, "{:.2f} %/λ")
             continue
         limit = 1.0 if case == "flap_kh1_0" else 1.5
         row(f"height decay ≤ {limit:g} %/λ", case, r, decay, lambda v: v <= limit, "{:.2f} %/λ")
