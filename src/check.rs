@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use crate::case::{Boundary, Case, PressureGradient, Viscosity};
 use crate::error::CaseError;
-use crate::physics::rates::{Moments, Neighbour, Rate, Support};
+use crate::physics::rates::{Lagged, Moments, Neighbour, Rate, Support};
 use crate::physics::shifting::SupportSums;
 use crate::physics::wall_particles::WallParticles;
 use crate::simulation::Simulation;
@@ -168,12 +168,13 @@ impl Resources {
     /// stays an upper bound), and the snapshot being encoded (36 bytes packed, 48 base64, ~50
     /// JSON); and where the case uses them, the consistent gradients' moments and supports
     /// (with the supports' reordered copy), the filtered form's remainder and the filtered
-    /// viscosity's velocity average (likewise, and the moments these come from), and the
-    /// shift's support sums and surface flags.
+    /// viscosity's velocity average (likewise, and the moments these come from), the three
+    /// packed for the pair loop, and the shift's support sums and surface flags.
     pub fn bytes_per_fluid_particle(case: &Case) -> f64 {
         let (supports, averages) = Self::handed_on(case);
         let shifting = case.physics.shifting > 0.0;
-        let consistent = usize::from(supports || averages > 0) * std::mem::size_of::<Moments>()
+        let consistent = usize::from(supports || averages > 0)
+            * (std::mem::size_of::<Moments>() + std::mem::size_of::<Lagged>())
             + usize::from(supports) * 2 * std::mem::size_of::<Support>()
             + averages * 2 * 16
             + usize::from(shifting) * (std::mem::size_of::<SupportSums>() + 1);

@@ -16,8 +16,8 @@ use crate::physics::kernel::{with_kernel, CubicSpline, Kernel, KernelChoice, Wen
 use crate::physics::momentum::PressureForm;
 use crate::physics::penalty::Penalty;
 use crate::physics::rates::{
-    correction_matrices, diffusion_gradients, fluid_rates, near_surface, pack, support_sums,
-    Moments, Neighbour, Own, Rate, Support, Terms, WallTerm,
+    correction_matrices, diffusion_gradients, fluid_rates, near_surface, pack, pack_lagged,
+    support_sums, Lagged, Moments, Neighbour, Own, Rate, Support, Terms, WallTerm,
 };
 use crate::physics::shifting::{SupportSums, MAX_SHIFT};
 use crate::physics::viscosity::{ArtificialViscosity, LaminarViscosity, ViscousTerm};
@@ -120,6 +120,9 @@ pub struct Simulation {
     /// The filtered viscosity's kernel average ⟨v⟩_i from the last evaluation that advanced the
     /// state (empty without it), handed on for the same reason as the remainder.
     velocity_average: Vec<(f64, f64)>,
+    /// The last three packed in cell order for the pair loop (empty for the schemes that read
+    /// none of them).
+    lagged: Vec<Lagged>,
     /// Whether each particle has a surface particle within its support (shifting only).
     near_surface: Vec<bool>,
     integrator: Integrator,
@@ -248,6 +251,7 @@ impl Simulation {
             support: Vec::new(),
             remainder: Vec::new(),
             velocity_average: Vec::new(),
+            lagged: Vec::new(),
             near_surface: Vec::new(),
             integrator: Integrator::new(ph.integrator),
             scratch: Vec::new(),
@@ -295,15 +299,17 @@ impl Simulation {
     /// The wall particles are left placed and extrapolated at the current state too, so what a
     /// snapshot shows of them does not depend on which other channels were sampled.
     ///
-    /// The scratch rates and the packed copy of the fluid are freed before it returns: the next
-    /// step's evaluation packs the fluid afresh anyway, and a snapshot, which is encoded right
-    /// after this, is the largest allocation a run makes besides them (about 48 bytes a
-    /// particle, against 72 for the packed copy and 32 for the rates). Freed, the run's peak
-    /// memory is that of a step instead of a step's buffers plus a snapshot.
+    /// The scratch rates and the packed copies of the fluid are freed before it returns: the
+    /// next step's evaluation packs the fluid afresh anyway, and a snapshot, which is encoded
+    /// right after this, is the largest allocation a run makes besides them (about 48 bytes a
+    /// particle, against 72 for the packed copy, 64 for its lagged fields and 32 for the
+    /// rates). Freed, the run's peak memory is that of a step instead of a step's buffers plus
+    /// a snapshot.
     pub fn sample_state(&mut self) -> f64 {
         let mut rates = Vec::new();
         self.evaluate(self.t, &mut rates, false);
         self.packed = Vec::new();
+        self.lagged = Vec::new();
         rates.iter().map(|r| r.flap_moment).sum()
     }
 
@@ -414,6 +420,11 @@ impl Simulation {
                 (&mut self.support_sums, &mut self.support),
             );
         }
+        if self.pressure_form != PressureForm::Symmetric || viscosity.is_filtered() {
+            let (support, remainder) = (&self.support, &self.remainder);
+            let (average, out) = (&self.velocity_average, &mut self.lagged);
+            pack_lagged(&self.grid, support, remainder, average, out);
+        }
         let (grid, p, packed) = (&self.grid, &self.particles, &self.packed);
         let own = Own {
             p_over_rho2: &self.p_over_rho2,
@@ -423,6 +434,7 @@ impl Simulation {
             support: &self.support,
             remainder: &self.remainder,
             velocity_average: &self.velocity_average,
+            lagged: &self.lagged,
         };
         with_kernel!(self.kernel, |kernel| {
             let terms = Terms {
@@ -798,6 +810,46 @@ mod tests {
             from_loop == sim.support,
             "the supports differ from the pass's"
         );
+    }
+
+    /// The pair loop reads a neighbour's lagged data at the neighbour's place in the packed
+    /// fluid: [`pack_lagged`] must put each particle's support, remainder and ⟨v⟩ where
+    /// [`pack`] puts its position, also after a reordering.
+    #[test]
+    fn lagged_data_is_packed_alongside_the_fluid() {
+        let mut sim = quickstart_past_a_reordering("scheme=consistent");
+        // The particles in reverse, so that index and cell order differ.
+        let reverse: Vec<u32> = (0..sim.particles.len() as u32).rev().collect();
+        sim.particles.permute(&reverse, &mut sim.scratch);
+        permute(&mut sim.support, &reverse);
+        permute(&mut sim.remainder, &reverse);
+        permute(&mut sim.velocity_average, &reverse);
+        sim.grid.bin(&sim.particles.x, &sim.particles.y);
+        let (grid, p) = (&sim.grid, &sim.particles);
+        pack(grid, p, &sim.p_over_rho2, &sim.diffused, &mut sim.packed);
+        let (support, remainder) = (&sim.support, &sim.remainder);
+        pack_lagged(
+            grid,
+            support,
+            remainder,
+            &sim.velocity_average,
+            &mut sim.lagged,
+        );
+        assert_eq!(sim.lagged.len(), sim.packed.len());
+        assert!(sim
+            .packed
+            .iter()
+            .enumerate()
+            .any(|(k, nj)| nj.index as usize != k));
+        assert!(sim.remainder.iter().any(|r| r.0 != 0.0));
+        assert!(sim.velocity_average.iter().any(|v| v.1 != 0.0));
+        for (nj, lj) in sim.packed.iter().zip(&sim.lagged) {
+            let j = nj.index as usize;
+            assert_eq!(lj.moment, sim.support[j].moment);
+            assert_eq!(lj.interior, sim.support[j].interior);
+            assert_eq!(lj.remainder, sim.remainder[j]);
+            assert_eq!(lj.velocity_average, sim.velocity_average[j]);
+        }
     }
 
     /// The correction the pair loop hands on (B from the moments it summed) is the one a pass

@@ -75,6 +75,57 @@ pub fn pack(
         .collect_into_vec(out);
 }
 
+/// What the consistent pressure gradients and the filtered viscosity read of a fluid neighbour
+/// from the last evaluation, packed in the same cell order as [`Neighbour`]: the pair loop then
+/// reads it alongside, where reading it by particle index cost a bounds check and an address
+/// per field and pair (5 % of `consistent`'s instructions per step). A struct of its own so that
+/// the schemes that need none of it keep [`Neighbour`] at 72 bytes.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Lagged {
+    /// A_j (xx, xy, yy) over fluid and walls, as in [`Support::moment`].
+    pub moment: [f64; 3],
+    /// [`Support::interior`].
+    pub interior: bool,
+    /// The filtered form's remainder R_j (zero where there is none yet).
+    pub remainder: (f64, f64),
+    /// The filtered viscosity's ⟨v⟩_j (zero where there is none yet).
+    pub velocity_average: (f64, f64),
+}
+
+impl Lagged {
+    /// A neighbour's data where there is none.
+    const NONE: Lagged = Lagged {
+        moment: [0.0; 3],
+        interior: false,
+        remainder: (0.0, 0.0),
+        velocity_average: (0.0, 0.0),
+    };
+}
+
+/// Pack the supports, remainders and velocity averages (by particle index, as in [`Own`]) in
+/// the grid's cell order, each zero where there is none.
+pub fn pack_lagged(
+    grid: &CellGrid,
+    support: &[Support],
+    remainder: &[(f64, f64)],
+    velocity_average: &[(f64, f64)],
+    out: &mut Vec<Lagged>,
+) {
+    grid.cell_order()
+        .par_iter()
+        .map(|&j| {
+            let j = j as usize;
+            let support = support.get(j);
+            Lagged {
+                moment: support.map_or([0.0; 3], |s| s.moment),
+                interior: support.is_some_and(|s| s.interior),
+                remainder: remainder.get(j).copied().unwrap_or_default(),
+                velocity_average: velocity_average.get(j).copied().unwrap_or_default(),
+            }
+        })
+        .collect_into_vec(out);
+}
+
 /// Call `f(neighbour, r_ij, r_ij²)` for every other fluid particle within the kernel support of
 /// particle i (support² = `support2`), in the packed (cell) order.
 #[inline]
@@ -94,6 +145,30 @@ fn for_each_fluid_neighbour(
             // r² > 0 also leaves out particle i itself.
             if r2 < support2 && r2 > 0.0 {
                 f(nj, rij, r2);
+            }
+        }
+    });
+}
+
+/// [`for_each_fluid_neighbour`], handing `f` the neighbour's [`Lagged`] data as well (`lagged`
+/// is packed like `packed`).
+#[inline]
+fn for_each_fluid_neighbour_lagged(
+    grid: &CellGrid,
+    (packed, lagged): (&[Neighbour], &[Lagged]),
+    p: &Particles,
+    i: usize,
+    support2: f64,
+    mut f: impl FnMut(&Neighbour, &Lagged, (f64, f64), f64),
+) {
+    let (xi, yi) = (p.x[i], p.y[i]);
+    grid.for_each_range_near(xi, yi, |a, b| {
+        for (nj, lj) in packed[a..b].iter().zip(&lagged[a..b]) {
+            let rij = (xi - nj.x, yi - nj.y);
+            let r2 = rij.0 * rij.0 + rij.1 * rij.1;
+            // r² > 0 also leaves out particle i itself.
+            if r2 < support2 && r2 > 0.0 {
+                f(nj, lj, rij, r2);
             }
         }
     });
@@ -339,6 +414,9 @@ pub struct Own<'a> {
     /// The filtered viscosity's ⟨v⟩ of the last advancing evaluation, by particle index (empty
     /// without it, and before the first evaluation: the viscosity then acts on v itself).
     pub velocity_average: &'a [(f64, f64)],
+    /// The three fields above [`pack_lagged`] in cell order, for the neighbours (empty where
+    /// the scheme reads none of them).
+    pub lagged: &'a [Lagged],
 }
 
 /// Compute the rate of every fluid particle into `out`; `packed` is the fluid [`pack`]ed in
@@ -355,22 +433,27 @@ pub fn fluid_rates<K: Kernel>(
     moments: &mut Vec<Moments>,
 ) {
     let all = 0..p.len();
+    let lagged = !own.lagged.is_empty();
     match (terms.pressure, own.correction.is_empty()) {
         (PressureForm::Symmetric, true) if !terms.viscosity.is_filtered() => all
             .into_par_iter()
-            .map(|i| particle_rate::<K, PLAIN>(terms, grid, packed, p, own, i).0)
+            .map(|i| particle_rate::<K, PLAIN, false>(terms, grid, packed, p, own, i).0)
             .collect_into_vec(out),
         (PressureForm::Symmetric, true) => all
             .into_par_iter()
-            .map(|i| particle_rate::<K, PLAIN>(terms, grid, packed, p, own, i))
+            .map(|i| particle_rate::<K, PLAIN, true>(terms, grid, packed, p, own, i))
+            .unzip_into_vecs(out, moments),
+        (PressureForm::Symmetric, false) if lagged => all
+            .into_par_iter()
+            .map(|i| particle_rate::<K, CORRECTED, true>(terms, grid, packed, p, own, i))
             .unzip_into_vecs(out, moments),
         (PressureForm::Symmetric, false) => all
             .into_par_iter()
-            .map(|i| particle_rate::<K, CORRECTED>(terms, grid, packed, p, own, i))
+            .map(|i| particle_rate::<K, CORRECTED, false>(terms, grid, packed, p, own, i))
             .unzip_into_vecs(out, moments),
         _ => all
             .into_par_iter()
-            .map(|i| particle_rate::<K, CONSISTENT>(terms, grid, packed, p, own, i))
+            .map(|i| particle_rate::<K, CONSISTENT, true>(terms, grid, packed, p, own, i))
             .unzip_into_vecs(out, moments),
     }
 }
@@ -389,9 +472,11 @@ const CORRECTED: u8 = 1;
 const CONSISTENT: u8 = 2;
 
 /// The rate of fluid particle i, and its kernel moment matrices (summed only with kernel
-/// gradient correction or a consistent gradient; zero without).
+/// gradient correction or a consistent gradient; zero without). `LAGGED`: whether the
+/// neighbours' [`Lagged`] data is read (`own.lagged` is then packed; without, the loop reads
+/// none, so the default scheme's stays as it was).
 #[inline]
-fn particle_rate<K: Kernel, const PRESSURE: u8>(
+fn particle_rate<K: Kernel, const PRESSURE: u8, const LAGGED: bool>(
     terms: &Terms<K>,
     grid: &CellGrid,
     packed: &[Neighbour],
@@ -429,7 +514,9 @@ fn particle_rate<K: Kernel, const PRESSURE: u8>(
         velocity_average.add(own_weight(), (vxi, vyi));
     }
     let (mut visc_x, mut visc_y) = (0.0, 0.0);
-    for_each_fluid_neighbour(grid, packed, p, i, support2, |nj, rij, r2| {
+    let s_i = own.support.get(i);
+    // The pair terms of neighbour j, with its lagged data.
+    let mut pair = |nj: &Neighbour, lj: &Lagged, rij: (f64, f64), r2: f64| {
         let r_ij = r2.sqrt();
         let f = terms.kernel.grad_factor(r_ij);
         let grad = (rij.0 * f, rij.1 * f);
@@ -442,7 +529,7 @@ fn particle_rate<K: Kernel, const PRESSURE: u8>(
         let mut weight = || *weight_j.get_or_insert_with(|| terms.kernel.w(r_ij) * vol_j);
         // The filtered form's pair gradient G_ij, in the continuity equation as in Eq. (12).
         let pair_grad = if filtered {
-            pair_gradient(own, i, nj, grad, 1.0)
+            pair_gradient(s_i, lj, grad, 1.0)
         } else {
             grad
         };
@@ -463,7 +550,7 @@ fn particle_rate<K: Kernel, const PRESSURE: u8>(
                 let c = lv.coefficient(m_j, r2 * f, r2, rho_i, rho_j);
                 let q = if lv.filtered {
                     velocity_average.add(weight(), (nj.vx, nj.vy));
-                    particle_scale(vij, last_average, own.velocity_average, nj)
+                    particle_scale(vij, last_average, lj)
                 } else {
                     vij
                 };
@@ -481,11 +568,19 @@ fn particle_rate<K: Kernel, const PRESSURE: u8>(
             remainder.0 += c * grad.0 - c * pair_grad.0;
             remainder.1 += c * grad.1 - c * pair_grad.1;
             if smoothing {
-                average.add(weight(), own.remainder[nj.index as usize]);
+                average.add(weight(), lj.remainder);
             }
         } else if PRESSURE == CONSISTENT {
             moment.add(vol_j, rij, f);
-            let a = consistent_pressure(terms.pressure, own, i, nj, (p_i, rho_i), pi_ij, grad);
+            let a = consistent_pressure(
+                terms.pressure,
+                own,
+                (i, s_i),
+                (nj, lj),
+                (p_i, rho_i),
+                pi_ij,
+                grad,
+            );
             r.ax -= a.0;
             r.ay -= a.1;
         } else if PRESSURE == CORRECTED {
@@ -500,7 +595,15 @@ fn particle_rate<K: Kernel, const PRESSURE: u8>(
             r.ax -= c * grad.0;
             r.ay -= c * grad.1;
         }
-    });
+    };
+    if LAGGED {
+        let neighbours = (packed, own.lagged);
+        for_each_fluid_neighbour_lagged(grid, neighbours, p, i, support2, pair);
+    } else {
+        for_each_fluid_neighbour(grid, packed, p, i, support2, |nj, rij, r2| {
+            pair(nj, &Lagged::NONE, rij, r2)
+        });
+    }
     if smoothing {
         let mean = average.mean();
         r.ax -= remainder.0 - mean.0;
@@ -538,17 +641,12 @@ fn particle_rate<K: Kernel, const PRESSURE: u8>(
 }
 
 /// The filtered viscosity's q_ij = ṽ_i − ṽ_j, ṽ = v − ⟨v⟩ with the last evaluation's ⟨v⟩
-/// (`last_i` for particle i, `last` by index); v_ij itself before the first.
+/// (`last_i` for particle i, `lj`'s for j); v_ij itself before the first.
 #[inline(always)]
-fn particle_scale(
-    vij: (f64, f64),
-    last_i: Option<(f64, f64)>,
-    last: &[(f64, f64)],
-    nj: &Neighbour,
-) -> (f64, f64) {
+fn particle_scale(vij: (f64, f64), last_i: Option<(f64, f64)>, lj: &Lagged) -> (f64, f64) {
     match last_i {
         Some(a_i) => {
-            let a_j = last[nj.index as usize];
+            let a_j = lj.velocity_average;
             (vij.0 - (a_i.0 - a_j.0), vij.1 - (a_i.1 - a_j.1))
         }
         None => vij,
@@ -556,13 +654,11 @@ fn particle_scale(
 }
 
 /// ∇W moved the fraction `s` of the way to inv((A_i + A_j)/2) ∇W where both particles are
-/// interior and that mean is invertible; ∇W elsewhere.
+/// interior and that mean is invertible; ∇W elsewhere (and wherever i has no support yet).
 #[inline(always)]
-fn pair_gradient(own: Own, i: usize, nj: &Neighbour, grad: (f64, f64), s: f64) -> (f64, f64) {
-    let (s_i, s_j) = (&own.support[i], &own.support[nj.index as usize]);
-    (s_i.interior && s_j.interior)
-        .then(|| pair_correction(s_i.moment, s_j.moment))
-        .flatten()
+fn pair_gradient(s_i: Option<&Support>, lj: &Lagged, grad: (f64, f64), s: f64) -> (f64, f64) {
+    s_i.filter(|s_i| s_i.interior && lj.interior)
+        .and_then(|s_i| pair_correction(s_i.moment, lj.moment))
         .map_or(grad, |b| pair_corrected(b, grad, s))
 }
 
@@ -573,24 +669,24 @@ fn pair_gradient(own: Own, i: usize, nj: &Neighbour, grad: (f64, f64), s: f64) -
 fn consistent_pressure(
     form: PressureForm,
     own: Own,
-    i: usize,
-    nj: &Neighbour,
+    (i, s_i): (usize, Option<&Support>),
+    (nj, lj): (&Neighbour, &Lagged),
     (p_i, rho_i): (f64, f64),
     pi_ij: f64,
     grad: (f64, f64),
 ) -> (f64, f64) {
     let (m_j, rho_j) = (nj.mass, nj.rho);
-    let s_i = &own.support[i];
     let viscous = (m_j * pi_ij * grad.0, m_j * pi_ij * grad.1);
-    let pressure = match form {
-        PressureForm::PairAveraged => {
+    let pressure = match (form, s_i.filter(|s| s.interior)) {
+        (PressureForm::PairAveraged, _) => {
             let c = pressure_coefficient(m_j, own.p_over_rho2[i], nj.p_over_rho2, 0.0);
-            let g = pair_gradient(own, i, nj, grad, PAIR_CORRECTION_STRENGTH);
+            let g = pair_gradient(s_i, lj, grad, PAIR_CORRECTION_STRENGTH);
             (c * g.0, c * g.1)
         }
-        PressureForm::Difference if s_i.interior => {
+        (PressureForm::Difference, Some(interior_i)) => {
             let p_j = nj.p_over_rho2 * rho_j * rho_j;
-            difference_pressure_acceleration(m_j / rho_j, (p_i, p_j), rho_i, s_i.inverse, grad)
+            let b_i = interior_i.inverse;
+            difference_pressure_acceleration(m_j / rho_j, (p_i, p_j), rho_i, b_i, grad)
         }
         _ => {
             let c = pressure_coefficient(m_j, own.p_over_rho2[i], nj.p_over_rho2, 0.0);
