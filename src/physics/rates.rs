@@ -161,6 +161,8 @@ fn for_each_fluid_neighbour_lagged(
     support2: f64,
     mut f: impl FnMut(&Neighbour, &Lagged, (f64, f64), f64),
 ) {
+    // A shorter `lagged` would end the zip early and drop neighbours.
+    debug_assert_eq!(packed.len(), lagged.len());
     let (xi, yi) = (p.x[i], p.y[i]);
     grid.for_each_range_near(xi, yi, |a, b| {
         for (nj, lj) in packed[a..b].iter().zip(&lagged[a..b]) {
@@ -414,8 +416,8 @@ pub struct Own<'a> {
     /// The filtered viscosity's ⟨v⟩ of the last advancing evaluation, by particle index (empty
     /// without it, and before the first evaluation: the viscosity then acts on v itself).
     pub velocity_average: &'a [(f64, f64)],
-    /// The three fields above [`pack_lagged`] in cell order, for the neighbours (empty where
-    /// the scheme reads none of them).
+    /// The three fields above, packed in cell order by [`pack_lagged`] for the neighbours
+    /// (empty where the scheme reads none of them).
     pub lagged: &'a [Lagged],
 }
 
