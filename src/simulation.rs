@@ -412,11 +412,12 @@ impl Simulation {
             ));
         }
         if self.needs_support() && self.support.len() != self.particles.len() {
+            let rule = self.support_rule();
             let walls = self.wall_particles.as_ref().map(|(w, g)| (w, g));
             support_pass(
                 self.kernel,
                 (&self.grid, &self.packed, &self.particles, walls),
-                (self.case.resolution.dp, self.case.physics.shifting > 0.0),
+                rule,
                 (&mut self.support_sums, &mut self.support),
             );
         }
@@ -621,14 +622,26 @@ impl Simulation {
         self.case.physics.shifting > 0.0 || self.pressure_form != PressureForm::Symmetric
     }
 
+    /// What the support pass needs of the case: dp, whether the sums are kept for a shift, and
+    /// `physics.correction_near_walls`.
+    fn support_rule(&self) -> (f64, bool, bool) {
+        let physics = &self.case.physics;
+        (
+            self.case.resolution.dp,
+            physics.shifting > 0.0,
+            physics.correction_near_walls,
+        )
+    }
+
     /// The support sums at the particles' current positions, and what the pressure gradient
     /// reads of them. The grid and the packed fluid must be at those positions.
     fn support_pass(&mut self) {
+        let rule = self.support_rule();
         let walls = self.wall_particles.as_ref().map(|(w, g)| (w, g));
         support_pass(
             self.kernel,
             (&self.grid, &self.packed, &self.particles, walls),
-            (self.case.resolution.dp, self.case.physics.shifting > 0.0),
+            rule,
             (&mut self.support_sums, &mut self.support),
         );
     }
@@ -643,9 +656,10 @@ impl Simulation {
     fn regularise(&mut self, t: f64, dt: f64) {
         let leapfrog = self.case.physics.integrator == IntegratorName::Leapfrog;
         if leapfrog && self.case.physics.shifting <= 0.0 {
+            let near_walls = self.case.physics.correction_near_walls;
             self.moments
                 .par_iter()
-                .map(Support::from)
+                .map(|m| Support::of_moments(m.total, m.fluid, near_walls))
                 .collect_into_vec(&mut self.support);
             return;
         }
@@ -729,13 +743,15 @@ fn support_pass(
         &Particles,
         Option<(&WallParticles, &CellGrid)>,
     ),
-    (dp, shifting): (f64, bool),
+    (dp, shifting, near_walls): (f64, bool, bool),
     (sums, support): (&mut Vec<SupportSums>, &mut Vec<Support>),
 ) {
     with_kernel!(kernel, |k| support_sums(
         &k, grid, packed, p, walls, dp, sums
     ));
-    sums.par_iter().map(Support::from).collect_into_vec(support);
+    sums.par_iter()
+        .map(|s| Support::of_sums(s, near_walls))
+        .collect_into_vec(support);
     if !shifting {
         *sums = Vec::new();
     }

@@ -88,6 +88,7 @@ struct PhysicsOverrides {
     kernel_correction: Option<f64>,
     shifting: Option<f64>,
     pressure_gradient: Option<PressureGradient>,
+    correction_near_walls: Option<bool>,
     integrator: Option<IntegratorName>,
     cfl: Option<f64>,
 }
@@ -112,6 +113,7 @@ impl CaseInput {
             kernel_correction,
             shifting,
             pressure_gradient,
+            correction_near_walls,
             integrator,
             cfl
         );

@@ -65,6 +65,7 @@ fn paper() -> Physics {
         kernel_correction: 0.0,
         shifting: 0.0,
         pressure_gradient: PressureGradient::Symmetric,
+        correction_near_walls: false,
         integrator: IntegratorName::Leapfrog,
         cfl: 0.2,
     }
@@ -93,6 +94,7 @@ fn modern(water_depth: f64) -> Physics {
         kernel_correction: 0.0,
         shifting: 0.0,
         pressure_gradient: PressureGradient::Symmetric,
+        correction_near_walls: false,
         integrator: IntegratorName::Leapfrog,
         cfl: 0.2,
     }

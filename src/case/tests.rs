@@ -45,6 +45,11 @@ fn serde_paths_name_nested_fields() {
     assert!(m.contains("[0, 4]"), "{m}");
     let (f, _) = refused(|c| c["physics"]["pressure_gradient"] = json!("corrected"));
     assert_eq!(f, "physics.pressure_gradient");
+    let (f, _) = refused(|c| c["physics"]["correction_near_walls"] = json!(1));
+    assert_eq!(f, "physics.correction_near_walls");
+    let (f, m) = refused(|c| c["physics"]["correction_near_walls"] = json!(true));
+    assert_eq!(f, "physics.correction_near_walls");
+    assert!(m.contains("symmetric"), "{m}");
     let (f, _) = refused(|c| c["scheme"] = json!(1));
     assert_eq!(f, "scheme");
 }

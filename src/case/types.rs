@@ -246,6 +246,12 @@ pub struct Physics {
     /// `symmetric`.
     #[serde(default)]
     pub pressure_gradient: PressureGradient,
+    /// The consistent pressure gradients (every form but `symmetric`) correct the second row
+    /// of fluid off a wall too, where fluid and walls together fill the kernel
+    /// (`physics::momentum::is_interior`); false leaves both rows next to a wall with Eq. (12).
+    /// Absent in logs written before it existed: read as false.
+    #[serde(default)]
+    pub correction_near_walls: bool,
     pub integrator: IntegratorName,
     /// Courant number of the acoustic limit dt ≤ cfl · h' / (c0 + max|v|).
     pub cfl: f64,

@@ -5,7 +5,7 @@
 //! Most are sanity bounds: far beyond any case this solver is meant for, so that a typo or a
 //! slip of units is refused with the field's name before a run allocates or writes anything.
 
-use super::types::{Boundary, Case, Viscosity};
+use super::types::{Boundary, Case, PressureGradient, Viscosity};
 use crate::error::{CaseError, FieldError};
 
 /// Longest case name. The name is the stem of the log file (`runs/<name>-<UTC start>.mcap`),
@@ -362,6 +362,13 @@ impl Case {
                 in_range("physics.boundary.kd", kd, lo, hi, true)?;
             }
             Boundary::Adami | Boundary::Mdbc => {}
+        }
+        if p.correction_near_walls && p.pressure_gradient == PressureGradient::Symmetric {
+            return field(
+                "physics.correction_near_walls",
+                "applies to the consistent pressure gradients only, and physics.pressure_gradient \
+                 is \"symmetric\" (use the consistent scheme, or another pressure_gradient)",
+            );
         }
         p.boundary.built()
     }

@@ -39,6 +39,30 @@ pub fn corrected_pressure_acceleration(
 /// below 1 next to a wall (whose particles are left out of that sum).
 pub const FULL_SUPPORT_DET: f64 = 0.9;
 
+/// det A over the fluid at and above which a particle next to a wall counts as interior with
+/// `physics.correction_near_walls`, where fluid and walls together fill its kernel (det A over
+/// both ≥ [`FULL_SUPPORT_DET`]). On a square lattice with the Wendland kernel at h'/dp = 1.5
+/// the fluid alone gives det A 0.37 in the row against a wall or at the surface, 0.82 in the
+/// next and 0.995 from the third on, so 0.7 admits the second row from a wall and leaves the
+/// first, and the free surface's two rows (where fluid and walls do not fill the kernel either),
+/// with Eq. (12).
+pub const NEAR_WALL_SUPPORT_DET: f64 = 0.7;
+
+/// Whether a particle whose kernel moment matrix has determinant `fluid` over its fluid
+/// neighbours and `total` over fluid and walls takes the consistent gradients' correction.
+///
+/// Why the second row from a wall. Next to the bed the pressure is largest, and so is the
+/// hydrostatic part that a strained arrangement turns into a spurious force with Eq. (12); with
+/// the fluid criterion alone the bed's two rows keep it. Measured on the long tank at 2·dp
+/// (`consistent`, 23 Dec, docs/validation-notes.md): the height decay falls from 1.63 ± 0.19 to
+/// 1.10 ± 0.16 %/λ with this rule, while admitting the surface's second row as well (0.97 ±
+/// 0.20) leaves the tank at rest twice as agitated as the bound allows.
+#[inline]
+pub fn is_interior(fluid: f64, total: f64, near_walls: bool) -> bool {
+    fluid >= FULL_SUPPORT_DET
+        || (near_walls && fluid >= NEAR_WALL_SUPPORT_DET && total >= FULL_SUPPORT_DET)
+}
+
 /// How far the pair-averaged form moves ∇_i W_ij towards inv((A_i + A_j)/2) ∇_i W_ij. The full
 /// correction has no ordering term: on the tank at rest (h/dp = 25, 10 s) it kept the bulk
 /// moving at 0.029 √(g h) from 5 to 10 s, against `modern`'s 0.0077; at 0.75, 0.0076, while
@@ -220,5 +244,54 @@ mod tests {
             assert!((got - want).abs() < 1e-12, "{prod:?}");
         }
         assert_eq!(pair_correction([1.0, 1.0, 1.0], [1.0, 1.0, 1.0]), None);
+    }
+
+    /// det A over the fluid and over fluid and walls of a particle `row` rows (0: the first)
+    /// above a bed of wall rows, or below a free surface, on a square lattice of spacing DP
+    /// with the Wendland kernel at h'/dp = 1.5.
+    fn lattice_dets(row: i32, surface: bool) -> (f64, f64) {
+        let k = WendlandC2::new(1.5 * DP);
+        let (mut fluid, mut total) = (Moment::default(), Moment::default());
+        for i in -4i32..=4 {
+            for j in -4i32..=4 {
+                let r = (i as f64).hypot(j as f64) * DP;
+                if (i, j) == (0, 0) || r >= k.support() {
+                    continue;
+                }
+                let rij = (-(i as f64) * DP, -(j as f64) * DP);
+                let f = k.grad_factor(r);
+                // Rows j below the particle are fluid down to the bed; above it, up to the
+                // surface. Behind the bed, wall particles fill the kernel; above the
+                // surface, nothing.
+                let is_fluid = if surface { j <= row } else { j >= -row };
+                if is_fluid {
+                    fluid.add(DP * DP, rij, f);
+                }
+                if is_fluid || !surface {
+                    total.add(DP * DP, rij, f);
+                }
+            }
+        }
+        (fluid.det(), total.det())
+    }
+
+    /// With `correction_near_walls` the rule admits the second row off a wall and no more; the
+    /// first row against a wall and the surface's two rows keep Eq. (12) either way.
+    #[test]
+    fn the_near_wall_rule_admits_the_second_row_off_a_wall_only() {
+        let interior = |row, surface, near_walls| {
+            let (fluid, total) = lattice_dets(row, surface);
+            is_interior(fluid, total, near_walls)
+        };
+        for near_walls in [false, true] {
+            assert!(!interior(0, false, near_walls), "the row against the bed");
+            assert!(!interior(0, true, near_walls), "the surface row");
+            assert!(!interior(1, true, near_walls), "the surface's second row");
+            assert!(interior(2, false, near_walls) && interior(2, true, near_walls));
+        }
+        assert!(
+            !interior(1, false, false) && interior(1, false, true),
+            "the bed's second row"
+        );
     }
 }

@@ -8,9 +8,8 @@ use super::continuity::continuity;
 use super::density_diffusion::{DensityDiffusion, GradientSums};
 use super::kernel_correction::{apply, Moment, IDENTITY};
 use super::momentum::{
-    corrected_pressure_acceleration, difference_pressure_acceleration, pair_corrected,
-    pair_correction, pressure_coefficient, PressureForm, FULL_SUPPORT_DET,
-    PAIR_CORRECTION_STRENGTH,
+    corrected_pressure_acceleration, difference_pressure_acceleration, is_interior, pair_corrected,
+    pair_correction, pressure_coefficient, PressureForm, PAIR_CORRECTION_STRENGTH,
 };
 use super::penalty::Penalty;
 use super::shifting::{renormalisation, SupportSums};
@@ -326,29 +325,24 @@ pub struct Support {
     pub moment: [f64; 3],
     /// A_i⁻¹ (or I where A_i is near singular).
     pub inverse: [f64; 3],
-    /// The fluid alone fills the kernel (det A over the fluid ≥ [`FULL_SUPPORT_DET`]): away
-    /// from the surface and the walls.
+    /// The particle takes the consistent gradients' correction ([`is_interior`]): the fluid
+    /// alone fills the kernel, away from the surface and the walls, or with
+    /// `physics.correction_near_walls` fluid and walls together do, from the second row off
+    /// a wall.
     pub interior: bool,
 }
 
-impl From<&SupportSums> for Support {
-    fn from(s: &SupportSums) -> Self {
-        Support::from(&Moments {
-            total: s.moment,
-            fluid: s.fluid_moment,
-            remainder: (0.0, 0.0),
-            velocity_average: (0.0, 0.0),
-        })
-    }
-}
-
-impl From<&Moments> for Support {
-    fn from(m: &Moments) -> Self {
-        Support::new(m.total, m.fluid.det() >= FULL_SUPPORT_DET)
-    }
-}
-
 impl Support {
+    /// The support read of a particle's [`SupportSums`].
+    pub fn of_sums(s: &SupportSums, near_walls: bool) -> Self {
+        Support::of_moments(s.moment, s.fluid_moment, near_walls)
+    }
+
+    /// The support of a particle with moment matrices `total` (fluid and walls) and `fluid`.
+    pub fn of_moments(total: Moment, fluid: Moment, near_walls: bool) -> Self {
+        Support::new(total, is_interior(fluid.det(), total.det(), near_walls))
+    }
+
     /// The support of a particle with moment matrix `a` over fluid and walls; A⁻¹ follows from
     /// it, so a checkpoint holds only `a` and `interior`.
     pub fn new(a: Moment, interior: bool) -> Self {
