@@ -211,6 +211,11 @@ pub struct BenchArgs {
     /// The scheme, as a case file's `scheme`.
     #[arg(long, value_name = "NAME", default_value = "modern")]
     pub scheme: String,
+    /// Change a setting of the flume as `run --set` does (repeatable), e.g. --set
+    /// physics.correction_near_walls=true, to time an option against its preset. Not its size
+    /// (--particles), its length of run (--steps, --sim-time) or its scheme (--scheme).
+    #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
+    pub set: Vec<String>,
     /// Worker threads (default: all cores).
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..=1024))]
     pub threads: Option<u16>,
@@ -420,6 +425,10 @@ mod tests {
             "7",
             "--scheme",
             "paper",
+            "--set",
+            "physics.cfl=0.2",
+            "--set",
+            "physics.shifting=true",
             "--threads",
             "2",
             "--with-log",
@@ -428,6 +437,7 @@ mod tests {
         assert_eq!(a.particles, [1000, 5000]);
         assert_eq!((a.steps, a.sim_time, a.threads), (Some(7), None, Some(2)));
         assert_eq!(a.scheme, "paper");
+        assert_eq!(a.set, ["physics.cfl=0.2", "physics.shifting=true"]);
         assert!(a.with_log && a.json && !a.single);
         let a = bench(&["bench", "--sim-time", "0.3"]);
         assert_eq!(a.sim_time, Some(0.3));

@@ -56,6 +56,30 @@ fn a_small_bench_gives_one_consistent_result() {
     assert!(sum <= seconds, "phases {sum} s of {seconds} s");
 }
 
+/// `--set` travels to the child process that measures and is recorded in its result.
+#[test]
+fn a_set_reaches_the_measuring_child_and_is_recorded() {
+    let set = "physics.correction_near_walls=true";
+    let out = wavetank(&[
+        "bench",
+        "--particles",
+        "2000",
+        "--steps",
+        "3",
+        "--scheme",
+        "consistent",
+        "--set",
+        set,
+        "--json",
+    ]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{stderr}");
+    let v: Value = serde_json::from_slice(&out.stdout).expect("one JSON object");
+    let r = &v["results"][0];
+    assert_eq!(r["set"], serde_json::json!([set]), "{r}");
+    assert_eq!(r["scheme"], "consistent");
+}
+
 #[test]
 fn bad_bench_flags_exit_2_naming_the_flag() {
     for (args, flag) in [
@@ -66,6 +90,14 @@ fn bad_bench_flags_exit_2_naming_the_flag() {
         (
             &["bench", "--particles", "100", "--scheme", "ancient"][..],
             "--scheme",
+        ),
+        (
+            &["bench", "--particles", "100", "--set", "duration=1"][..],
+            "--steps",
+        ),
+        (
+            &["bench", "--particles", "2000", "--set", "physics.cfl=2"][..],
+            "--set physics.cfl=2",
         ),
     ] {
         let out = wavetank(args);

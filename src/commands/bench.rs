@@ -17,6 +17,7 @@ use serde_json::json;
 use crate::case::Case;
 use crate::check::Resources;
 use crate::cli::BenchArgs;
+use crate::error::CaseError;
 use crate::log::sink::NoLog;
 use crate::log::writer::{LogWriter, RunInfo};
 use crate::run::{run_with_log, Outcome, Progress, RunOptions, RunReport};
@@ -52,6 +53,9 @@ pub struct BenchResult {
     pub bytes_per_particle: Option<f64>,
     pub threads: usize,
     pub scheme: String,
+    /// The `--set` changes to the flume, in the order given (empty for the preset as it is).
+    #[serde(default)]
+    pub set: Vec<String>,
     /// Seconds per phase ([`PhaseTimes`]); they sum to at most `seconds`.
     pub phases: PhaseTimes,
     /// Rate evaluations per step (1 for the leapfrog, 2 for the symplectic scheme).
@@ -107,10 +111,27 @@ pub fn bench(args: &BenchArgs) -> Result<Ended, Refused> {
     Ok(Ended::Ok)
 }
 
+/// Case keys that `bench --set` may not change, with the flag that sets each: the size, the
+/// length of the run and the scheme are the benchmark's own parameters.
+const OWN_KEYS: [(&str, &str); 3] = [
+    ("resolution", "--particles"),
+    ("duration", "--steps or --sim-time"),
+    ("scheme", "--scheme"),
+];
+
 /// The peer's flap flume with about `n` fluid particles: 6 m long, 0.5 m of water, 0.8 m
 /// walls, a flap of amplitude 0.0365 m (H = 0.06 m by Eq. 15) and period 1.2 s ramped over
-/// one period, a vertical end wall, no beach and no absorber.
+/// one period, a vertical end wall, no beach and no absorber; then the `--set` changes.
 fn flume(n: u64, args: &BenchArgs) -> Result<Case, Refused> {
+    for set in &args.set {
+        let key = set.split_once('=').map_or(set.as_str(), |(k, _)| k).trim();
+        let root = key.split(['.', '[']).next().unwrap_or(key);
+        if let Some((_, flag)) = OWN_KEYS.iter().find(|(k, _)| *k == root) {
+            return Err(Refused::BadInput(format!(
+                "--set {set}: bench sets `{root}` itself; use {flag}"
+            )));
+        }
+    }
     let (length, depth) = (6.0, 0.5);
     let dp = (length * depth / n as f64).sqrt();
     let duration = match args.steps {
@@ -129,9 +150,21 @@ fn flume(n: u64, args: &BenchArgs) -> Result<Case, Refused> {
         "gauges": [{"name": "G1", "x": 1.0}, {"name": "G2", "x": 2.0}, {"name": "G3", "x": 3.0}],
         "output": {"gauge_rate": 100.0, "surface_rate": 20.0, "snapshot_rate": 2.0, "energy_rate": 20.0}
     });
-    Case::from_json_with_sets(&case.to_string(), &[]).map_err(|e| {
-        let flag = match e.field() {
-            Some("scheme") => "--scheme".to_string(),
+    Case::from_json_with_sets(&case.to_string(), &args.set).map_err(|e| {
+        let set_by = |field: &str| {
+            args.set
+                .iter()
+                .rev()
+                .find(|s| s.split_once('=').is_some_and(|(k, _)| k.trim() == field))
+        };
+        // A malformed `--set` names its expression itself; a value it set that the case
+        // refuses is named by that `--set`.
+        if matches!(e, CaseError::Set { .. }) {
+            return Refused::BadInput(e.to_string());
+        }
+        let flag = match (e.field(), e.field().and_then(set_by)) {
+            (_, Some(set)) => format!("--set {set}"),
+            (Some("scheme"), None) => "--scheme".to_string(),
             _ => format!("--particles {n}"),
         };
         Refused::BadInput(format!("{flag}: {e}"))
@@ -145,6 +178,9 @@ fn in_child(n: u64, args: &BenchArgs) -> Result<BenchResult, Refused> {
     let mut cmd = Command::new(exe);
     cmd.args(["bench", "--single", "--particles", &n.to_string()]);
     cmd.args(["--scheme", &args.scheme]);
+    for set in &args.set {
+        cmd.args(["--set", set]);
+    }
     if let Some(s) = args.steps {
         cmd.args(["--steps", &s.to_string()]);
     }
@@ -222,6 +258,7 @@ fn measure(n: u64, args: &BenchArgs) -> Result<BenchResult, Refused> {
         bytes_per_particle: peak_resident_bytes().map(|b| b as f64 / (fluid + walls) as f64),
         threads: rayon::current_num_threads(),
         scheme: args.scheme.clone(),
+        set: args.set.clone(),
         phases: report.phases,
         evaluations_per_step: report.evaluations as f64 / steps.max(1) as f64,
         ns_per_particle_step: 1e9 / rate,
@@ -285,10 +322,13 @@ fn table(results: &[BenchResult]) -> String {
     }
     let first = results.first();
     s += &format!(
-        "scheme {}, {} log; p·s/s: particle-steps per second; B/part: peak resident bytes \
+        "scheme {}{}, {} log; p·s/s: particle-steps per second; B/part: peak resident bytes \
          per particle (fluid + wall, each size in its own process); phases as % of seconds: \
          neighbour search and reordering, wall-particle pressure, pair loop, integration, sampling\n",
         first.map_or("?", |r| r.scheme.as_str()),
+        first
+            .filter(|r| !r.set.is_empty())
+            .map_or(String::new(), |r| format!(" with --set {}", r.set.join(" --set "))),
         if first.is_some_and(|r| r.with_log) { "with a" } else { "no" },
     );
     s
@@ -329,6 +369,43 @@ mod tests {
     fn an_unknown_scheme_is_refused_by_its_flag() {
         let e = flume(3000, &args(&["--scheme", "ancient"])).unwrap_err();
         assert!(e.to_string().starts_with("--scheme"), "{e}");
+    }
+
+    /// `--set` reaches the flume's case, and what it may not change or sets wrongly is refused
+    /// by its flag.
+    #[test]
+    fn a_set_changes_the_flume_and_bad_ones_are_refused_by_their_flag() {
+        let on = [
+            "--scheme",
+            "consistent",
+            "--set",
+            "physics.correction_near_walls=true",
+        ];
+        assert!(
+            flume(3000, &args(&on))
+                .unwrap()
+                .physics
+                .correction_near_walls
+        );
+        assert!(
+            !flume(3000, &args(&on[..2]))
+                .unwrap()
+                .physics
+                .correction_near_walls
+        );
+        for (set, names) in [
+            ("resolution.dp=0.01", "--particles"),
+            ("duration=2", "--steps"),
+            ("scheme=paper", "--scheme"),
+            ("physics.cfl=-1", "--set physics.cfl=-1"),
+            ("physics", "--set physics"),
+        ] {
+            let e = flume(3000, &args(&["--set", set])).unwrap_err().to_string();
+            assert!(
+                e.starts_with(&format!("--set {set}")) && e.contains(names),
+                "{set}: {e}"
+            );
+        }
     }
 
     /// A few steps without a log: the evaluations counted are the integrator's (the modern
