@@ -20,7 +20,7 @@ mod validate;
 #[cfg(test)]
 mod tests;
 
-pub use set::apply_set;
+pub use set::{apply_set, set_field};
 pub use types::{
     Absorber, Beach, Boundary, Case, DensityDiffusion, DensityDiffusionKind, GaugeSpec,
     IntegratorName, KernelName, Output, Physics, PressureGradient, Resolution, SchemeName, Tank,

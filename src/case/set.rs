@@ -42,6 +42,26 @@ fn set_path(path: &str) -> Result<Vec<String>, String> {
     Ok(keys)
 }
 
+/// The field a `--set` expression changes, as its top-level key and in the spelling the case's
+/// errors name fields (`("gauges", "gauges[1].x")` for `gauges.1.x=0.5` or `gauges[1].x=0.5`),
+/// or None where the expression is malformed (applying it says why).
+pub fn set_field(set: &str) -> Option<(String, String)> {
+    let (path, _) = set.split_once('=')?;
+    let keys = set_path(path.trim()).ok()?;
+    let mut field = String::new();
+    for key in &keys {
+        if key.bytes().all(|b| b.is_ascii_digit()) {
+            field += &format!("[{key}]");
+        } else {
+            if !field.is_empty() {
+                field.push('.');
+            }
+            field += key;
+        }
+    }
+    Some((keys.first()?.clone(), field))
+}
+
 /// Before `--set physics.viscosity.alpha=…` (a key inside one of the tagged physics blocks)
 /// on a case whose file does not write that block, copy the block from the scheme's preset,
 /// so the override changes one setting instead of replacing the block by a partial one.

@@ -216,6 +216,37 @@ fn set_paths() {
     assert_eq!(case.description, "a b");
 }
 
+/// `set_field` names what an expression changes as the case's errors name fields, whichever
+/// way the index is written, and nothing for a malformed one.
+#[test]
+fn set_field_names_the_field_as_errors_do() {
+    use super::set_field;
+    let named = |s| set_field(s).map(|(root, field)| format!("{root} {field}"));
+    assert_eq!(
+        named("gauges.1.x=0.5").as_deref(),
+        Some("gauges gauges[1].x")
+    );
+    assert_eq!(
+        named(" gauges[1].x =0.5").as_deref(),
+        Some("gauges gauges[1].x")
+    );
+    assert_eq!(
+        named("physics.cfl=0.2").as_deref(),
+        Some("physics physics.cfl")
+    );
+    assert_eq!(named("duration=3").as_deref(), Some("duration duration"));
+    for bad in ["physics", "=1", "gauges[.x=1", "a..b=1"] {
+        assert_eq!(named(bad), None, "{bad}");
+    }
+    // The field it names is the one validation reports for a bad value.
+    let e = Case::from_json_with_sets(&quickstart().to_string(), &["gauges.1.x=99".into()])
+        .unwrap_err();
+    assert_eq!(
+        e.field().map(String::from),
+        set_field("gauges.1.x=99").map(|f| f.1)
+    );
+}
+
 #[test]
 fn set_inside_a_preset_block_keeps_the_rest_of_it() {
     let case = Case::from_json_with_sets(

@@ -14,7 +14,7 @@ use std::sync::atomic::AtomicUsize;
 use serde::{Deserialize, Serialize};
 use serde_json::json;
 
-use crate::case::Case;
+use crate::case::{set_field, Case};
 use crate::check::Resources;
 use crate::cli::BenchArgs;
 use crate::error::CaseError;
@@ -124,8 +124,9 @@ const OWN_KEYS: [(&str, &str); 3] = [
 /// one period, a vertical end wall, no beach and no absorber; then the `--set` changes.
 fn flume(n: u64, args: &BenchArgs) -> Result<Case, Refused> {
     for set in &args.set {
-        let key = set.split_once('=').map_or(set.as_str(), |(k, _)| k).trim();
-        let root = key.split(['.', '[']).next().unwrap_or(key);
+        let Some((root, _)) = set_field(set) else {
+            continue; // malformed: applying it below says why
+        };
         if let Some((_, flag)) = OWN_KEYS.iter().find(|(k, _)| *k == root) {
             return Err(Refused::BadInput(format!(
                 "--set {set}: bench sets `{root}` itself; use {flag}"
@@ -155,7 +156,7 @@ fn flume(n: u64, args: &BenchArgs) -> Result<Case, Refused> {
             args.set
                 .iter()
                 .rev()
-                .find(|s| s.split_once('=').is_some_and(|(k, _)| k.trim() == field))
+                .find(|s| set_field(s).is_some_and(|(_, f)| f == field))
         };
         // A malformed `--set` names its expression itself; a value it set that the case
         // refuses is named by that `--set`.
@@ -399,6 +400,7 @@ mod tests {
             ("scheme=paper", "--scheme"),
             ("physics.cfl=-1", "--set physics.cfl=-1"),
             ("physics", "--set physics"),
+            ("gauges.1.x=99", "--set gauges.1.x=99"),
         ] {
             let e = flume(3000, &args(&["--set", set])).unwrap_err().to_string();
             assert!(
