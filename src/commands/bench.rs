@@ -152,20 +152,20 @@ fn flume(n: u64, args: &BenchArgs) -> Result<Case, Refused> {
         "output": {"gauge_rate": 100.0, "surface_rate": 20.0, "snapshot_rate": 2.0, "energy_rate": 20.0}
     });
     Case::from_json_with_sets(&case.to_string(), &args.set).map_err(|e| {
-        let set_by = |field: &str| {
-            args.set
-                .iter()
-                .rev()
-                .find(|s| set_field(s).is_some_and(|(_, f)| f == field))
-        };
         // A malformed `--set` names its expression itself; a value it set that the case
-        // refuses is named by that `--set`.
+        // refuses is named by the last `--set` of that field.
         if matches!(e, CaseError::Set { .. }) {
             return Refused::BadInput(e.to_string());
         }
-        let flag = match (e.field(), e.field().and_then(set_by)) {
-            (_, Some(set)) => format!("--set {set}"),
-            (Some("scheme"), None) => "--scheme".to_string(),
+        let field = e.field();
+        let set_by = args
+            .set
+            .iter()
+            .rev()
+            .find(|s| field.is_some_and(|f| set_field(s).is_some_and(|(_, g)| g == f)));
+        let flag = match (set_by, field) {
+            (Some(set), _) => format!("--set {set}"),
+            (None, Some("scheme")) => "--scheme".to_string(),
             _ => format!("--particles {n}"),
         };
         Refused::BadInput(format!("{flag}: {e}"))
