@@ -212,7 +212,7 @@ pub struct BenchArgs {
     #[arg(long, value_name = "NAME", default_value = "modern")]
     pub scheme: String,
     /// Change a setting of the flume as `run --set` does (repeatable), e.g. --set
-    /// physics.correction_near_walls=true, to time an option against its preset. Not its size
+    /// physics.correction_near_walls=false, to time an option against its preset. Not its size
     /// (--particles), its length of run (--steps, --sim-time) or its scheme (--scheme).
     #[arg(long = "set", value_name = "KEY.PATH=VALUE")]
     pub set: Vec<String>,

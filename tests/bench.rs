@@ -59,7 +59,7 @@ fn a_small_bench_gives_one_consistent_result() {
 /// `--set` travels to the child process that measures and is recorded in its result.
 #[test]
 fn a_set_reaches_the_measuring_child_and_is_recorded() {
-    let set = "physics.correction_near_walls=true";
+    let set = "physics.correction_near_walls=false";
     let out = wavetank(&[
         "bench",
         "--particles",

@@ -126,6 +126,11 @@ impl CaseInput {
             let nu = Physics::consistent_viscosity(p.gravity, self.tank.water_depth);
             p.viscosity = Viscosity::Laminar { nu, filtered: true };
         }
+        // The preset's correction next to the walls belongs to its consistent gradient: with a
+        // symmetric gradient given, it is off unless it was given as well (and then refused).
+        if o.correction_near_walls.is_none() && p.pressure_gradient == PressureGradient::Symmetric {
+            p.correction_near_walls = false;
+        }
         let mut case = Case {
             name: self.name,
             description: self.description,

@@ -109,7 +109,9 @@ fn modern(water_depth: f64) -> Physics {
 /// height per wavelength at kh 1.0, 1.5 and 2.0 against `modern`'s 3.37, 4.32 and 5.97 and the
 /// plain viscosity's 1.35, 1.82 and 2.87, and the tank at rest and the dam break meet their
 /// targets. Without particle shifting: beside the full correction every shifting variant
-/// screened diverged.
+/// screened diverged. With the correction next to the walls (24 Dec, the second row of fluid off
+/// a wall corrected too): the long tank at kh 1.0 loses 0.92 % a wavelength against 1.16 %
+/// without it, 4.6 % over its first five wavelengths against 5.8.
 fn consistent(water_depth: f64) -> Physics {
     Physics {
         pressure_gradient: PressureGradient::PairAveragedFiltered,
@@ -117,6 +119,7 @@ fn consistent(water_depth: f64) -> Physics {
             nu: Physics::consistent_viscosity(STANDARD_GRAVITY, water_depth),
             filtered: true,
         },
+        correction_near_walls: true,
         ..modern(water_depth)
     }
 }

@@ -339,3 +339,24 @@ fn consistent_viscosity_keeps_its_reynolds_number_and_yields_to_a_given_one() {
     let given = r#"physics.viscosity={"kind":"laminar","nu":3e-5,"filtered":true}"#;
     assert_eq!(viscosity(0.2, &[given]), (3e-5, true));
 }
+
+#[test]
+fn consistent_corrects_next_to_the_walls_unless_its_gradient_is_symmetric() {
+    let near_walls = |sets: &[&str]| {
+        let sets: Vec<String> = sets.iter().copied().map(String::from).collect();
+        Case::from_json_with_sets(&quickstart().to_string(), &sets)
+            .map(|c| c.physics.correction_near_walls)
+    };
+    assert!(near_walls(&["scheme=consistent"]).unwrap());
+    assert!(!near_walls(&["scheme=modern"]).unwrap());
+    assert!(!near_walls(&["scheme=paper"]).unwrap());
+    let off = "physics.correction_near_walls=false";
+    assert!(!near_walls(&["scheme=consistent", off]).unwrap());
+    // A symmetric gradient given to the preset takes the option with it ...
+    let symmetric = "physics.pressure_gradient=symmetric";
+    assert!(!near_walls(&["scheme=consistent", symmetric]).unwrap());
+    // ... but the option given beside it is refused, by its name.
+    let on = "physics.correction_near_walls=true";
+    let e = near_walls(&["scheme=consistent", symmetric, on]).unwrap_err();
+    assert_eq!(e.field(), Some("physics.correction_near_walls"));
+}

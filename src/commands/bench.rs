@@ -380,16 +380,16 @@ mod tests {
             "--scheme",
             "consistent",
             "--set",
-            "physics.correction_near_walls=true",
+            "physics.correction_near_walls=false",
         ];
         assert!(
-            flume(3000, &args(&on))
+            !flume(3000, &args(&on))
                 .unwrap()
                 .physics
                 .correction_near_walls
         );
         assert!(
-            !flume(3000, &args(&on[..2]))
+            flume(3000, &args(&on[..2]))
                 .unwrap()
                 .physics
                 .correction_near_walls
