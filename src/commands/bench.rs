@@ -376,20 +376,20 @@ mod tests {
     /// by its flag.
     #[test]
     fn a_set_changes_the_flume_and_bad_ones_are_refused_by_their_flag() {
-        let on = [
+        let off = [
             "--scheme",
             "consistent",
             "--set",
             "physics.correction_near_walls=false",
         ];
         assert!(
-            !flume(3000, &args(&on))
+            !flume(3000, &args(&off))
                 .unwrap()
                 .physics
                 .correction_near_walls
         );
         assert!(
-            flume(3000, &args(&on[..2]))
+            flume(3000, &args(&off[..2]))
                 .unwrap()
                 .physics
                 .correction_near_walls
