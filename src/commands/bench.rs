@@ -158,11 +158,12 @@ fn flume(n: u64, args: &BenchArgs) -> Result<Case, Refused> {
             return Refused::BadInput(e.to_string());
         }
         let field = e.field();
-        let set_by = args
-            .set
-            .iter()
-            .rev()
-            .find(|s| field.is_some_and(|f| set_field(s).is_some_and(|(_, g)| g == f)));
+        let set_by = field.and_then(|f| {
+            args.set
+                .iter()
+                .rev()
+                .find(|s| set_field(s).is_some_and(|(_, g)| g == f))
+        });
         let flag = match (set_by, field) {
             (Some(set), _) => format!("--set {set}"),
             (None, Some("scheme")) => "--scheme".to_string(),
