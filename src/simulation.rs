@@ -424,7 +424,14 @@ impl Simulation {
         if self.pressure_form != PressureForm::Symmetric || viscosity.is_filtered() {
             let (support, remainder) = (&self.support, &self.remainder);
             let (average, out) = (&self.velocity_average, &mut self.lagged);
-            pack_lagged(&self.grid, support, remainder, average, out);
+            pack_lagged(
+                &self.grid,
+                &self.particles,
+                support,
+                remainder,
+                average,
+                out,
+            );
         }
         let (grid, p, packed) = (&self.grid, &self.particles, &self.packed);
         let own = Own {
@@ -846,6 +853,7 @@ mod tests {
         let (support, remainder) = (&sim.support, &sim.remainder);
         pack_lagged(
             grid,
+            p,
             support,
             remainder,
             &sim.velocity_average,
@@ -865,6 +873,7 @@ mod tests {
             assert_eq!(lj.interior, sim.support[j].interior);
             assert_eq!(lj.remainder, sim.remainder[j]);
             assert_eq!(lj.velocity_average, sim.velocity_average[j]);
+            assert_eq!(lj.volume, nj.mass / nj.rho);
         }
     }
 

@@ -89,6 +89,9 @@ pub struct Lagged {
     pub remainder: (f64, f64),
     /// The filtered viscosity's ⟨v⟩_j (zero where there is none yet).
     pub velocity_average: (f64, f64),
+    /// V_j = m_j/ρ_j at the current density, not lagged: a division per particle rather than
+    /// one per pair.
+    pub volume: f64,
 }
 
 impl Lagged {
@@ -98,13 +101,15 @@ impl Lagged {
         interior: false,
         remainder: (0.0, 0.0),
         velocity_average: (0.0, 0.0),
+        volume: 0.0,
     };
 }
 
 /// Pack the supports, remainders and velocity averages (by particle index, as in [`Own`]) in
-/// the grid's cell order, each zero where there is none.
+/// the grid's cell order, each zero where there is none, with the particles' volumes.
 pub fn pack_lagged(
     grid: &CellGrid,
+    p: &Particles,
     support: &[Support],
     remainder: &[(f64, f64)],
     velocity_average: &[(f64, f64)],
@@ -120,6 +125,7 @@ pub fn pack_lagged(
                 interior: support.is_some_and(|s| s.interior),
                 remainder: remainder.get(j).copied().unwrap_or_default(),
                 velocity_average: velocity_average.get(j).copied().unwrap_or_default(),
+                volume: p.mass[j] / p.rho[j],
             }
         })
         .collect_into_vec(out);
@@ -447,6 +453,10 @@ pub fn fluid_rates<K: Kernel>(
             .into_par_iter()
             .map(|i| particle_rate::<K, CORRECTED, false>(terms, grid, packed, p, own, i))
             .unzip_into_vecs(out, moments),
+        (PressureForm::PairAveragedFiltered, _) => all
+            .into_par_iter()
+            .map(|i| particle_rate::<K, FILTERED, true>(terms, grid, packed, p, own, i))
+            .unzip_into_vecs(out, moments),
         _ => all
             .into_par_iter()
             .map(|i| particle_rate::<K, CONSISTENT, true>(terms, grid, packed, p, own, i))
@@ -466,6 +476,8 @@ const CORRECTED: u8 = 1;
 /// fluid and over fluid and walls (the next step's supports, and with kernel correction the
 /// wall terms' B_i).
 const CONSISTENT: u8 = 2;
+/// The filtered pair-averaged form, summing A_i as [`CONSISTENT`] does.
+const FILTERED: u8 = 3;
 
 /// The rate of fluid particle i, and its kernel moment matrices (summed only with kernel
 /// gradient correction or a consistent gradient; zero without). `LAGGED`: whether the
@@ -493,7 +505,7 @@ fn particle_rate<K: Kernel, const PRESSURE: u8, const LAGGED: bool>(
     let mut r = Rate::default();
     let mut moment = Moment::default();
     let mut remainder = (0.0, 0.0);
-    let filtered = PRESSURE == CONSISTENT && terms.pressure == PressureForm::PairAveragedFiltered;
+    let filtered = PRESSURE == FILTERED;
     // V_i W_ii, particle i's own weight in the kernel averages.
     let own_weight = || terms.kernel.w(0.0) * p.mass[i] / rho_i;
     // The filtered form's kernel average of the last R.
@@ -510,7 +522,12 @@ fn particle_rate<K: Kernel, const PRESSURE: u8, const LAGGED: bool>(
         velocity_average.add(own_weight(), (vxi, vyi));
     }
     let (mut visc_x, mut visc_y) = (0.0, 0.0);
+    let por2_i = p_over_rho2[i];
+    // Whether a neighbour's weight in the kernel averages is needed.
+    let averaging = smoothing || filtered_viscosity;
     let s_i = own.support.get(i);
+    // A_i where particle i takes the pair correction.
+    let interior_moment = s_i.filter(|s| s.interior).map(|s| s.moment);
     // The pair terms of neighbour j, with its lagged data.
     let mut pair = |nj: &Neighbour, lj: &Lagged, rij: (f64, f64), r2: f64| {
         let r_ij = r2.sqrt();
@@ -518,14 +535,21 @@ fn particle_rate<K: Kernel, const PRESSURE: u8, const LAGGED: bool>(
         let grad = (rij.0 * f, rij.1 * f);
         let vij = (vxi - nj.vx, vyi - nj.vy);
         let (m_j, rho_j) = (nj.mass, nj.rho);
-        let vol_j = m_j / rho_j;
-        // V_j W_ij, the weight both kernel averages give neighbour j, worked out by the first
-        // that needs it (a test per pair costs the schemes that need neither).
-        let mut weight_j = None;
-        let mut weight = || *weight_j.get_or_insert_with(|| terms.kernel.w(r_ij) * vol_j);
+        let vol_j = if LAGGED { lj.volume } else { m_j / rho_j };
+        // V_j W_ij, the weight both kernel averages give neighbour j.
+        let weight = if averaging {
+            terms.kernel.w(r_ij) * vol_j
+        } else {
+            0.0
+        };
         // The filtered form's pair gradient G_ij, in the continuity equation as in Eq. (12).
         let pair_grad = if filtered {
-            pair_gradient(s_i, lj, grad, 1.0)
+            match interior_moment {
+                Some(a_i) if lj.interior => {
+                    pair_correction(a_i, lj.moment).map_or(grad, |b| pair_corrected(b, grad, 1.0))
+                }
+                _ => grad,
+            }
         } else {
             grad
         };
@@ -545,7 +569,7 @@ fn particle_rate<K: Kernel, const PRESSURE: u8, const LAGGED: bool>(
             ViscousTerm::Laminar(lv) => {
                 let c = lv.coefficient(m_j, r2 * f, r2, rho_i, rho_j);
                 let q = if lv.filtered {
-                    velocity_average.add(weight(), (nj.vx, nj.vy));
+                    velocity_average.add(weight, (nj.vx, nj.vy));
                     particle_scale(vij, last_average, lj)
                 } else {
                     vij
@@ -557,14 +581,14 @@ fn particle_rate<K: Kernel, const PRESSURE: u8, const LAGGED: bool>(
         };
         if filtered {
             moment.add(vol_j, rij, f);
-            let c = pressure_coefficient(m_j, p_over_rho2[i], nj.p_over_rho2, 0.0);
+            let c = pressure_coefficient(m_j, por2_i, nj.p_over_rho2, 0.0);
             let viscous = (m_j * pi_ij * grad.0, m_j * pi_ij * grad.1);
             r.ax -= c * pair_grad.0 + viscous.0;
             r.ay -= c * pair_grad.1 + viscous.1;
             remainder.0 += c * grad.0 - c * pair_grad.0;
             remainder.1 += c * grad.1 - c * pair_grad.1;
             if smoothing {
-                average.add(weight(), lj.remainder);
+                average.add(weight, lj.remainder);
             }
         } else if PRESSURE == CONSISTENT {
             moment.add(vol_j, rij, f);
