@@ -789,6 +789,7 @@ fn permute<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::physics::rates::{every_term_on, filtered_rates_testing_each_term};
 
     /// A case built in code, past validation, with a boundary the solver does not have is
     /// refused by its field rather than run with another boundary.
@@ -833,6 +834,50 @@ mod tests {
             from_loop == sim.support,
             "the supports differ from the pass's"
         );
+    }
+
+    /// `consistent`'s pair loop takes every optional term as on from its second evaluation
+    /// ([`every_term_on`]); its rates and moments must be the general loop's bit for bit.
+    #[test]
+    fn the_loop_with_every_term_on_equals_the_general_one() {
+        let mut sim = quickstart_past_a_reordering("scheme=consistent");
+        // An evaluation that does not advance: its grid, packed fluid and lagged data are at
+        // the current positions, and the state handed on is left as it is.
+        let mut rates = Vec::new();
+        sim.evaluate(sim.t, &mut rates, false);
+        let (w, wgrid) = sim
+            .wall_particles
+            .as_ref()
+            .expect("consistent has wall particles");
+        let own = Own {
+            p_over_rho2: &sim.p_over_rho2,
+            diffused: &sim.diffused,
+            gradient: &sim.diffusion_gradient,
+            correction: &sim.correction,
+            support: &sim.support,
+            remainder: &sim.remainder,
+            velocity_average: &sim.velocity_average,
+            lagged: &sim.lagged,
+        };
+        with_kernel!(sim.kernel, |kernel| {
+            let terms = Terms {
+                kernel,
+                viscosity: sim.viscosity,
+                diffusion: sim.diffusion,
+                wall: WallTerm::Particles(w, wgrid),
+                gravity: sim.case.physics.gravity,
+                pressure: sim.pressure_form,
+            };
+            assert!(every_term_on(&terms, own));
+            let (mut fast, mut moments) = (Vec::new(), Vec::new());
+            let (grid, packed, p) = (&sim.grid, &sim.packed, &sim.particles);
+            fluid_rates(&terms, grid, packed, p, own, &mut fast, &mut moments);
+            let (general, general_moments) =
+                filtered_rates_testing_each_term(&terms, grid, packed, p, own);
+            assert!(fast == general, "the rates differ");
+            assert!(moments == general_moments, "the moments differ");
+            assert!(fast == rates, "the rates differ from the evaluation's");
+        });
     }
 
     /// The pair loop reads a neighbour's lagged data at the neighbour's place in the packed

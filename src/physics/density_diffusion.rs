@@ -86,11 +86,24 @@ impl DensityDiffusion {
         r2: f64,
         vol_j: f64,
     ) -> f64 {
-        let difference = if self.kind == DensityDiffusionKind::Antuono {
+        self.scaled(self.difference(psi, grad_sum, rij), r_dot_grad, r2, vol_j)
+    }
+
+    /// The difference the term diffuses: ψ_i − ψ_j, less ½ (∇ψ_i^L + ∇ψ_j^L)·r_ij in the
+    /// Antuono form.
+    #[inline]
+    pub fn difference(&self, psi: (f64, f64), grad_sum: (f64, f64), rij: (f64, f64)) -> f64 {
+        if self.kind == DensityDiffusionKind::Antuono {
             psi.0 - psi.1 - 0.5 * (grad_sum.0 * rij.0 + grad_sum.1 * rij.1)
         } else {
             psi.0 - psi.1
-        };
+        }
+    }
+
+    /// [`term`](Self::term) for a given [`difference`](Self::difference): the pair loop works
+    /// the difference out itself where it knows the form has no ∇ψ^L.
+    #[inline]
+    pub fn scaled(&self, difference: f64, r_dot_grad: f64, r2: f64, vol_j: f64) -> f64 {
         self.coefficient * difference * r_dot_grad / (r2 + self.eta2) * vol_j
     }
 }

@@ -439,34 +439,67 @@ pub fn fluid_rates<K: Kernel>(
     match (terms.pressure, own.correction.is_empty()) {
         (PressureForm::Symmetric, true) if !terms.viscosity.is_filtered() => all
             .into_par_iter()
-            .map(|i| particle_rate::<K, PLAIN, false>(terms, grid, packed, p, own, i).0)
+            .map(|i| particle_rate::<K, PLAIN, false, false>(terms, grid, packed, p, own, i).0)
             .collect_into_vec(out),
         (PressureForm::Symmetric, true) => all
             .into_par_iter()
-            .map(|i| particle_rate::<K, PLAIN, true>(terms, grid, packed, p, own, i))
+            .map(|i| particle_rate::<K, PLAIN, true, false>(terms, grid, packed, p, own, i))
             .unzip_into_vecs(out, moments),
         (PressureForm::Symmetric, false) if lagged => all
             .into_par_iter()
-            .map(|i| particle_rate::<K, CORRECTED, true>(terms, grid, packed, p, own, i))
+            .map(|i| particle_rate::<K, CORRECTED, true, false>(terms, grid, packed, p, own, i))
             .unzip_into_vecs(out, moments),
         (PressureForm::Symmetric, false) => all
             .into_par_iter()
-            .map(|i| particle_rate::<K, CORRECTED, false>(terms, grid, packed, p, own, i))
+            .map(|i| particle_rate::<K, CORRECTED, false, false>(terms, grid, packed, p, own, i))
+            .unzip_into_vecs(out, moments),
+        (PressureForm::PairAveragedFiltered, _) if every_term_on(terms, own) => all
+            .into_par_iter()
+            .map(|i| particle_rate::<K, FILTERED, true, true>(terms, grid, packed, p, own, i))
             .unzip_into_vecs(out, moments),
         (PressureForm::PairAveragedFiltered, _) => all
             .into_par_iter()
-            .map(|i| particle_rate::<K, FILTERED, true>(terms, grid, packed, p, own, i))
+            .map(|i| particle_rate::<K, FILTERED, true, false>(terms, grid, packed, p, own, i))
             .unzip_into_vecs(out, moments),
         _ => all
             .into_par_iter()
-            .map(|i| particle_rate::<K, CONSISTENT, true>(terms, grid, packed, p, own, i))
+            .map(|i| particle_rate::<K, CONSISTENT, true, false>(terms, grid, packed, p, own, i))
             .unzip_into_vecs(out, moments),
     }
+}
+
+/// The filtered form's rates and moments by its general loop, which tests each optional term
+/// per pair: what [`fluid_rates`] must give bit for bit where [`every_term_on`] lets it skip
+/// the tests.
+#[cfg(test)]
+pub fn filtered_rates_testing_each_term<K: Kernel>(
+    terms: &Terms<K>,
+    grid: &CellGrid,
+    packed: &[Neighbour],
+    p: &Particles,
+    own: Own,
+) -> (Vec<Rate>, Vec<Moments>) {
+    assert_eq!(terms.pressure, PressureForm::PairAveragedFiltered);
+    (0..p.len())
+        .map(|i| particle_rate::<K, FILTERED, true, false>(terms, grid, packed, p, own, i))
+        .unzip()
 }
 
 // The pressure path of `particle_rate` is a constant parameter, fixed at compile time like the
 // kernel, so that the default scheme's pair loop carries no per-pair test of the other paths
 // (removing those tests took 5.8 % of the quickstart's instructions).
+
+/// Whether the filtered form's pair loop may take every optional term as on, as the
+/// `consistent` preset has them from its second evaluation: density diffusion without ∇ψ^L,
+/// the filtered laminar viscosity, and the last evaluation's R and ⟨v⟩. Its loop then tests
+/// none of them per pair (the tests took 3.8 % of `consistent`'s instructions per step).
+pub fn every_term_on<K: Kernel>(terms: &Terms<K>, own: Own) -> bool {
+    terms.diffusion.is_active()
+        && own.gradient.is_empty()
+        && terms.viscosity.is_filtered()
+        && !own.remainder.is_empty()
+        && !own.velocity_average.is_empty()
+}
 
 /// Eq. (12) as it stands.
 const PLAIN: u8 = 0;
@@ -482,9 +515,9 @@ const FILTERED: u8 = 3;
 /// The rate of fluid particle i, and its kernel moment matrices (summed only with kernel
 /// gradient correction or a consistent gradient; zero without). `LAGGED`: whether the
 /// neighbours' [`Lagged`] data is read (`own.lagged` is then packed; without, the loop reads
-/// none, so the default scheme's stays as it was).
+/// none, so the default scheme's stays as it was). `ALL_ON`: [`every_term_on`] holds.
 #[inline]
-fn particle_rate<K: Kernel, const PRESSURE: u8, const LAGGED: bool>(
+fn particle_rate<K: Kernel, const PRESSURE: u8, const LAGGED: bool, const ALL_ON: bool>(
     terms: &Terms<K>,
     grid: &CellGrid,
     packed: &[Neighbour],
@@ -498,7 +531,7 @@ fn particle_rate<K: Kernel, const PRESSURE: u8, const LAGGED: bool>(
     let (vxi, vyi) = (p.vx[i], p.vy[i]);
     let rho_i = p.rho[i];
     let gradient = own.gradient;
-    let antuono = !gradient.is_empty();
+    let antuono = !ALL_ON && !gradient.is_empty();
     let grad_i = gradient.get(i).copied().unwrap_or_default();
     let b_i = own.correction.get(i).copied().unwrap_or(IDENTITY);
     let p_i = p_over_rho2[i] * rho_i * rho_i;
@@ -509,20 +542,25 @@ fn particle_rate<K: Kernel, const PRESSURE: u8, const LAGGED: bool>(
     // V_i W_ii, particle i's own weight in the kernel averages.
     let own_weight = || terms.kernel.w(0.0) * p.mass[i] / rho_i;
     // The filtered form's kernel average of the last R.
-    let smoothing = filtered && !own.remainder.is_empty();
+    let smoothing = filtered && (ALL_ON || !own.remainder.is_empty());
     let mut average = KernelAverage::default();
     if smoothing {
         average.add(own_weight(), own.remainder[i]);
     }
     // The filtered viscosity's: the last ⟨v⟩ it reads, and the new one it sums.
-    let filtered_viscosity = terms.viscosity.is_filtered();
-    let last_average = own.velocity_average.get(i).copied();
+    let filtered_viscosity = ALL_ON || terms.viscosity.is_filtered();
+    let last_average = if ALL_ON {
+        Some(own.velocity_average[i])
+    } else {
+        own.velocity_average.get(i).copied()
+    };
     let mut velocity_average = KernelAverage::default();
     if filtered_viscosity {
         velocity_average.add(own_weight(), (vxi, vyi));
     }
     let (mut visc_x, mut visc_y) = (0.0, 0.0);
     let por2_i = p_over_rho2[i];
+    let diffusing = ALL_ON || terms.diffusion.is_active();
     // Whether a neighbour's weight in the kernel averages is needed.
     let averaging = smoothing || filtered_viscosity;
     let s_i = own.support.get(i);
@@ -554,21 +592,22 @@ fn particle_rate<K: Kernel, const PRESSURE: u8, const LAGGED: bool>(
             grad
         };
         r.drho += continuity(m_j, vij, pair_grad);
-        if terms.diffusion.is_active() {
+        if diffusing {
             let psi = (diffused[i], nj.diffused);
-            let grad_sum = if antuono {
+            let difference = if antuono {
                 let grad_j = gradient[nj.index as usize];
-                (grad_i.0 + grad_j.0, grad_i.1 + grad_j.1)
+                let grad_sum = (grad_i.0 + grad_j.0, grad_i.1 + grad_j.1);
+                terms.diffusion.difference(psi, grad_sum, rij)
             } else {
-                (0.0, 0.0)
+                psi.0 - psi.1
             };
-            r.drho += terms.diffusion.term(psi, grad_sum, rij, r2 * f, r2, vol_j);
+            r.drho += terms.diffusion.scaled(difference, r2 * f, r2, vol_j);
         }
         let pi_ij = match terms.viscosity {
             ViscousTerm::Artificial(av) => av.pi(rij, vij, r2, rho_i, rho_j),
             ViscousTerm::Laminar(lv) => {
                 let c = lv.coefficient(m_j, r2 * f, r2, rho_i, rho_j);
-                let q = if lv.filtered {
+                let q = if ALL_ON || lv.filtered {
                     velocity_average.add(weight, (nj.vx, nj.vy));
                     particle_scale(vij, last_average, lj)
                 } else {
