@@ -561,6 +561,7 @@ fn particle_rate<K: Kernel, const PRESSURE: u8, const LAGGED: bool, const ALL_ON
     let (mut visc_x, mut visc_y) = (0.0, 0.0);
     let por2_i = p_over_rho2[i];
     let diffusing = ALL_ON || terms.diffusion.is_active();
+    let psi_i = diffused[i];
     // Whether a neighbour's weight in the kernel averages is needed.
     let averaging = smoothing || filtered_viscosity;
     let s_i = own.support.get(i);
@@ -593,7 +594,7 @@ fn particle_rate<K: Kernel, const PRESSURE: u8, const LAGGED: bool, const ALL_ON
         };
         r.drho += continuity(m_j, vij, pair_grad);
         if diffusing {
-            let psi = (diffused[i], nj.diffused);
+            let psi = (psi_i, nj.diffused);
             let difference = if antuono {
                 let grad_j = gradient[nj.index as usize];
                 let grad_sum = (grad_i.0 + grad_j.0, grad_i.1 + grad_j.1);
@@ -645,12 +646,12 @@ fn particle_rate<K: Kernel, const PRESSURE: u8, const LAGGED: bool, const ALL_ON
         } else if PRESSURE == CORRECTED {
             moment.add(vol_j, rij, f);
             let b = (b_i, own.correction[nj.index as usize]);
-            let por2 = (p_over_rho2[i], nj.p_over_rho2);
+            let por2 = (por2_i, nj.p_over_rho2);
             let a = corrected_pressure_acceleration(m_j, por2, pi_ij, b, grad);
             r.ax -= a.0;
             r.ay -= a.1;
         } else {
-            let c = pressure_coefficient(m_j, p_over_rho2[i], nj.p_over_rho2, pi_ij);
+            let c = pressure_coefficient(m_j, por2_i, nj.p_over_rho2, pi_ij);
             r.ax -= c * grad.0;
             r.ay -= c * grad.1;
         }
