@@ -10,12 +10,6 @@ pub trait Kernel: Send + Sync + Copy {
     fn w(&self, r: f64) -> f64;
     /// (1/r) dW/dr, so that ∇_i W_ij = r_ij · grad_factor(|r_ij|). Finite at r → 0.
     fn grad_factor(&self, r: f64) -> f64;
-    /// (W(r), (1/r) dW/dr) together, the same values as [`w`](Self::w) and
-    /// [`grad_factor`](Self::grad_factor) bit for bit: a kernel may share their common part.
-    #[inline]
-    fn w_and_grad_factor(&self, r: f64) -> (f64, f64) {
-        (self.w(r), self.grad_factor(r))
-    }
     /// Support radius 2h'.
     fn support(&self) -> f64;
 }
@@ -121,23 +115,6 @@ impl Kernel for WendlandC2 {
         }
     }
 
-    /// One test of the support and one 1 − s/2 for both (the pair loop of the kernel averages
-    /// needs both for every pair).
-    #[inline]
-    fn w_and_grad_factor(&self, r: f64) -> (f64, f64) {
-        let s = r / self.h;
-        if s < 2.0 {
-            let t = 1.0 - 0.5 * s;
-            let t2 = t * t;
-            (
-                self.norm * t2 * t2 * (2.0 * s + 1.0),
-                self.grad_norm * t * t * t,
-            )
-        } else {
-            (0.0, 0.0)
-        }
-    }
-
     fn support(&self) -> f64 {
         2.0 * self.h
     }
@@ -236,23 +213,6 @@ mod tests {
                 "r={r}: {fd} vs {an}"
             );
         }
-    }
-
-    /// The pair loop takes W and (1/r) dW/dr from `w_and_grad_factor` where it needs both:
-    /// they must be `w`'s and `grad_factor`'s bit for bit, inside the support, at its edge and
-    /// beyond.
-    #[test]
-    fn w_and_grad_factor_are_w_and_grad_factor_bit_for_bit() {
-        fn check<K: Kernel>(k: &K) {
-            for i in 0..=2100 {
-                let r = k.support() * i as f64 / 2000.0;
-                let (w, f) = k.w_and_grad_factor(r);
-                assert_eq!(w.to_bits(), k.w(r).to_bits(), "W at r = {r}");
-                assert_eq!(f.to_bits(), k.grad_factor(r).to_bits(), "dW at r = {r}");
-            }
-        }
-        check(&WendlandC2::new(0.0123));
-        check(&CubicSpline::new(0.0123));
     }
 
     #[test]

@@ -570,22 +570,13 @@ fn particle_rate<K: Kernel, const PRESSURE: u8, const LAGGED: bool, const ALL_ON
     // The pair terms of neighbour j, with its lagged data.
     let mut pair = |nj: &Neighbour, lj: &Lagged, rij: (f64, f64), r2: f64| {
         let r_ij = r2.sqrt();
-        // W(r_ij) is needed for every pair where every term is on; elsewhere only where a
-        // kernel average is summed (worked out apart there, which the default scheme's loop
-        // runs faster for).
-        let (w, f) = if ALL_ON {
-            terms.kernel.w_and_grad_factor(r_ij)
-        } else {
-            (0.0, terms.kernel.grad_factor(r_ij))
-        };
+        let f = terms.kernel.grad_factor(r_ij);
         let grad = (rij.0 * f, rij.1 * f);
         let vij = (vxi - nj.vx, vyi - nj.vy);
         let (m_j, rho_j) = (nj.mass, nj.rho);
         let vol_j = if LAGGED { lj.volume } else { m_j / rho_j };
         // V_j W_ij, the weight both kernel averages give neighbour j.
-        let weight = if ALL_ON {
-            w * vol_j
-        } else if averaging {
+        let weight = if averaging {
             terms.kernel.w(r_ij) * vol_j
         } else {
             0.0
