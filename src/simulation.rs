@@ -344,6 +344,20 @@ impl Simulation {
     /// flap power −M ω. `advancing` evaluations (not samples) keep their kernel moments as the
     /// next evaluation's correction B: taking B from one step earlier, when the particles have
     /// moved by a small fraction of dp, saves a second pass over the neighbours.
+    /// The fluid particles' data the pair loop reads besides their positions and velocities.
+    fn own(&self) -> Own<'_> {
+        Own {
+            p_over_rho2: &self.p_over_rho2,
+            diffused: &self.diffused,
+            gradient: &self.diffusion_gradient,
+            correction: &self.correction,
+            support: &self.support,
+            remainder: &self.remainder,
+            velocity_average: &self.velocity_average,
+            lagged: &self.lagged,
+        }
+    }
+
     fn evaluate(&mut self, t: f64, out: &mut Vec<Rate>, advancing: bool) -> f64 {
         let mut lap = Lap::start();
         let mut phases = PhaseTimes::default();
@@ -434,16 +448,8 @@ impl Simulation {
             );
         }
         let (grid, p, packed) = (&self.grid, &self.particles, &self.packed);
-        let own = Own {
-            p_over_rho2: &self.p_over_rho2,
-            diffused: &self.diffused,
-            gradient: &self.diffusion_gradient,
-            correction: &self.correction,
-            support: &self.support,
-            remainder: &self.remainder,
-            velocity_average: &self.velocity_average,
-            lagged: &self.lagged,
-        };
+        // Taken out for the loop, which reads the rest of the state through `own`.
+        let mut moments = std::mem::take(&mut self.moments);
         with_kernel!(self.kernel, |kernel| {
             let terms = Terms {
                 kernel,
@@ -453,8 +459,9 @@ impl Simulation {
                 gravity,
                 pressure: self.pressure_form,
             };
-            fluid_rates(&terms, grid, packed, p, own, out, &mut self.moments)
+            fluid_rates(&terms, grid, packed, p, self.own(), out, &mut moments)
         });
+        self.moments = moments;
         if self.pressure_form == PressureForm::PairAveragedFiltered && advancing {
             self.moments
                 .par_iter()
@@ -849,16 +856,7 @@ mod tests {
             .wall_particles
             .as_ref()
             .expect("consistent has wall particles");
-        let own = Own {
-            p_over_rho2: &sim.p_over_rho2,
-            diffused: &sim.diffused,
-            gradient: &sim.diffusion_gradient,
-            correction: &sim.correction,
-            support: &sim.support,
-            remainder: &sim.remainder,
-            velocity_average: &sim.velocity_average,
-            lagged: &sim.lagged,
-        };
+        let own = sim.own();
         with_kernel!(sim.kernel, |kernel| {
             let terms = Terms {
                 kernel,
