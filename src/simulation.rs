@@ -340,10 +340,6 @@ impl Simulation {
         }
     }
 
-    /// Evaluate every rate at the current particle state and time t into `out`; returns the
-    /// flap power −M ω. `advancing` evaluations (not samples) keep their kernel moments as the
-    /// next evaluation's correction B: taking B from one step earlier, when the particles have
-    /// moved by a small fraction of dp, saves a second pass over the neighbours.
     /// The fluid particles' data the pair loop reads besides their positions and velocities.
     fn own(&self) -> Own<'_> {
         Own {
@@ -358,6 +354,10 @@ impl Simulation {
         }
     }
 
+    /// Evaluate every rate at the current particle state and time t into `out`; returns the
+    /// flap power −M ω. `advancing` evaluations (not samples) keep their kernel moments as the
+    /// next evaluation's correction B: taking B from one step earlier, when the particles have
+    /// moved by a small fraction of dp, saves a second pass over the neighbours.
     fn evaluate(&mut self, t: f64, out: &mut Vec<Rate>, advancing: bool) -> f64 {
         let mut lap = Lap::start();
         let mut phases = PhaseTimes::default();

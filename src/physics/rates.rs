@@ -583,12 +583,7 @@ fn particle_rate<K: Kernel, const PRESSURE: u8, const LAGGED: bool, const ALL_ON
         };
         // The filtered form's pair gradient G_ij, in the continuity equation as in Eq. (12).
         let pair_grad = if filtered {
-            match interior_moment {
-                Some(a_i) if lj.interior => {
-                    pair_correction(a_i, lj.moment).map_or(grad, |b| pair_corrected(b, grad, 1.0))
-                }
-                _ => grad,
-            }
+            pair_gradient(interior_moment, lj, grad, 1.0)
         } else {
             grad
         };
@@ -714,12 +709,16 @@ fn particle_scale(vij: (f64, f64), last_i: Option<(f64, f64)>, lj: &Lagged) -> (
 }
 
 /// ∇W moved the fraction `s` of the way to inv((A_i + A_j)/2) ∇W where both particles are
-/// interior and that mean is invertible; ∇W elsewhere (and wherever i has no support yet).
+/// interior and that mean is invertible; ∇W elsewhere. `a_i`: A_i where particle i is
+/// interior (none where it is not, or has no support yet).
 #[inline(always)]
-fn pair_gradient(s_i: Option<&Support>, lj: &Lagged, grad: (f64, f64), s: f64) -> (f64, f64) {
-    s_i.filter(|s_i| s_i.interior && lj.interior)
-        .and_then(|s_i| pair_correction(s_i.moment, lj.moment))
-        .map_or(grad, |b| pair_corrected(b, grad, s))
+fn pair_gradient(a_i: Option<[f64; 3]>, lj: &Lagged, grad: (f64, f64), s: f64) -> (f64, f64) {
+    match a_i {
+        Some(a_i) if lj.interior => {
+            pair_correction(a_i, lj.moment).map_or(grad, |b| pair_corrected(b, grad, s))
+        }
+        _ => grad,
+    }
 }
 
 /// The pressure (and artificial viscosity) term of neighbour j in the pair-averaged or the
@@ -740,7 +739,8 @@ fn consistent_pressure(
     let pressure = match (form, s_i.filter(|s| s.interior)) {
         (PressureForm::PairAveraged, _) => {
             let c = pressure_coefficient(m_j, own.p_over_rho2[i], nj.p_over_rho2, 0.0);
-            let g = pair_gradient(s_i, lj, grad, PAIR_CORRECTION_STRENGTH);
+            let a_i = s_i.filter(|s| s.interior).map(|s| s.moment);
+            let g = pair_gradient(a_i, lj, grad, PAIR_CORRECTION_STRENGTH);
             (c * g.0, c * g.1)
         }
         (PressureForm::Difference, Some(interior_i)) => {
