@@ -6,6 +6,7 @@ use std::time::Instant;
 
 use crate::case::{Boundary, Case, PressureGradient, Viscosity};
 use crate::error::CaseError;
+use crate::physics::pairwise::PairSums;
 use crate::physics::rates::{Lagged, Moments, Neighbour, Rate, Support};
 use crate::physics::shifting::SupportSums;
 use crate::physics::wall_particles::WallParticles;
@@ -169,14 +170,17 @@ impl Resources {
     /// JSON); and where the case uses them, the consistent gradients' moments and supports
     /// (with the supports' reordered copy), the filtered form's remainder and the filtered
     /// viscosity's velocity average (likewise, and the moments these come from), the three
-    /// packed for the pair loop, and the shift's support sums and surface flags.
+    /// packed for the pair loop, the filtered form's pair sums in cell order with each
+    /// particle's place in it, and the shift's support sums and surface flags.
     pub fn bytes_per_fluid_particle(case: &Case) -> f64 {
         let (supports, averages) = Self::handed_on(case);
         let shifting = case.physics.shifting > 0.0;
+        let filtered = case.physics.pressure_gradient == PressureGradient::PairAveragedFiltered;
         let consistent = usize::from(supports || averages > 0)
             * (std::mem::size_of::<Moments>() + std::mem::size_of::<Lagged>())
             + usize::from(supports) * 2 * std::mem::size_of::<Support>()
             + averages * 2 * 16
+            + usize::from(filtered) * (std::mem::size_of::<PairSums>() + 4)
             + usize::from(shifting) * (std::mem::size_of::<SupportSums>() + 1);
         let particles = 6 * 8 + 4;
         let state = 2 * particles

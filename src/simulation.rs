@@ -7,7 +7,7 @@ use crate::case::{Boundary, Case, IntegratorName, KernelName, PressureGradient, 
 use crate::error::CaseError;
 use crate::geometry::{initial_particles, Tank, TankWalls};
 use crate::integrator::{Instability, Integrator, StabilityLimits, System};
-use crate::neighbours::CellGrid;
+use crate::neighbours::{CellGrid, CellOrder};
 use crate::particles::Particles;
 use crate::physics::absorber::Absorber;
 use crate::physics::density_diffusion::DensityDiffusion;
@@ -211,7 +211,13 @@ impl Simulation {
             case.tank.water_depth,
         );
         let particles = initial_particles(case, &eos);
-        let grid = new_grid();
+        // The filtered form's pair loop splits its work by lines of cells
+        // ([`crate::physics::pairwise`]): a flume has many more columns than rows.
+        let order = match ph.pressure_gradient {
+            PressureGradient::PairAveragedFiltered => CellOrder::Columns,
+            _ => CellOrder::Rows,
+        };
+        let grid = new_grid().with_order(order);
         let mut sim = Simulation {
             case: case.clone(),
             particles,
@@ -796,7 +802,7 @@ fn permute<T: Copy>(v: &mut Vec<T>, order: &[u32]) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::physics::rates::{every_term_on, filtered_rates_testing_each_term};
+    use crate::physics::rates::{every_term_on, filtered_rates_by_gather};
 
     /// A case built in code, past validation, with a boundary the solver does not have is
     /// refused by its field rather than run with another boundary.
@@ -826,9 +832,10 @@ mod tests {
     }
 
     /// Without shifting, the leapfrog takes the consistent gradient's supports from the
-    /// moments its evaluation summed instead of a pass of their own: they are the pass's bit
-    /// for bit (the same neighbours, volumes and order at the same positions), also across a
-    /// reordering of the particles.
+    /// moments its evaluation summed instead of a pass of their own: they are the pass's (the
+    /// same neighbours and volumes at the same positions) to rounding, since `consistent`'s pair
+    /// loop adds them in another order ([`crate::physics::pairwise`]), also across a reordering
+    /// of the particles.
     #[test]
     fn supports_from_the_pair_loop_equal_the_pass() {
         let mut sim = quickstart_past_a_reordering("scheme=consistent");
@@ -837,16 +844,25 @@ mod tests {
         assert!(from_loop.iter().any(|s| !s.interior) && from_loop.iter().any(|s| s.interior));
         // The pass, on the grid and packed fluid the step's evaluation left.
         sim.support_pass();
-        assert!(
-            from_loop == sim.support,
-            "the supports differ from the pass's"
-        );
+        let scale = from_loop
+            .iter()
+            .flat_map(|s| s.moment)
+            .fold(0.0, |m: f64, a| m.max(a.abs()));
+        for (i, (a, b)) in from_loop.iter().zip(&sim.support).enumerate() {
+            for k in 0..3 {
+                let d = (a.moment[k] - b.moment[k]).abs();
+                assert!(d <= 1e-12 * scale, "particle {i}: A differs by {d:e}");
+            }
+            assert_eq!(a.interior, b.interior, "particle {i}");
+        }
     }
 
-    /// `consistent`'s pair loop takes every optional term as on from its second evaluation
-    /// ([`every_term_on`]); its rates and moments must be the general loop's bit for bit.
+    /// `consistent`'s pair loop works each pair out once from its second evaluation
+    /// ([`every_term_on`]): its rates and moments must be the gather loop's to rounding (the
+    /// sums take their terms in another order), and the same bit for bit whatever the thread
+    /// count.
     #[test]
-    fn the_loop_with_every_term_on_equals_the_general_one() {
+    fn the_pairwise_loop_agrees_with_the_gather_loop() {
         let mut sim = quickstart_past_a_reordering("scheme=consistent");
         // An evaluation that does not advance: its grid, packed fluid and lagged data are at
         // the current positions, and the state handed on is left as it is.
@@ -867,14 +883,51 @@ mod tests {
                 pressure: sim.pressure_form,
             };
             assert!(every_term_on(&terms, own));
-            let (mut fast, mut moments) = (Vec::new(), Vec::new());
             let (grid, packed, p) = (&sim.grid, &sim.packed, &sim.particles);
-            fluid_rates(&terms, grid, packed, p, own, &mut fast, &mut moments);
-            let (general, general_moments) =
-                filtered_rates_testing_each_term(&terms, grid, packed, p, own);
-            assert!(fast == general, "the rates differ");
-            assert!(moments == general_moments, "the moments differ");
+            let pairwise = |threads: usize| {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .expect("a thread pool");
+                let (mut rates, mut moments) = (Vec::new(), Vec::new());
+                pool.install(|| {
+                    fluid_rates(&terms, grid, packed, p, own, &mut rates, &mut moments)
+                });
+                (rates, moments)
+            };
+            let (fast, moments) = pairwise(1);
             assert!(fast == rates, "the rates differ from the evaluation's");
+            for threads in [2, 3] {
+                assert!(
+                    pairwise(threads) == (fast.clone(), moments.clone()),
+                    "{threads} threads"
+                );
+            }
+            let (gather, gather_moments) = filtered_rates_by_gather(&terms, grid, packed, p, own);
+            // Each field's largest difference over its largest size: rounding is ~1e-15.
+            let agree = |name: &str, a: &dyn Fn(usize) -> f64, b: &dyn Fn(usize) -> f64| {
+                let n = fast.len();
+                let scale = (0..n).map(|i| b(i).abs()).fold(0.0, f64::max);
+                let diff = (0..n).map(|i| (a(i) - b(i)).abs()).fold(0.0, f64::max);
+                eprintln!("{name}: {:.3e}", diff / scale);
+                assert!(diff <= 1e-11 * scale, "{name}: {diff:e} against {scale:e}");
+            };
+            agree("drho", &|i| fast[i].drho, &|i| gather[i].drho);
+            agree("ax", &|i| fast[i].ax, &|i| gather[i].ax);
+            agree("ay", &|i| fast[i].ay, &|i| gather[i].ay);
+            agree("flap", &|i| fast[i].flap_moment, &|i| gather[i].flap_moment);
+            let (m, g) = (&moments, &gather_moments);
+            agree("A xx", &|i| m[i].total.xx, &|i| g[i].total.xx);
+            agree("A xy", &|i| m[i].total.xy, &|i| g[i].total.xy);
+            agree("A yy", &|i| m[i].fluid.yy, &|i| g[i].fluid.yy);
+            agree("R x", &|i| m[i].remainder.0, &|i| g[i].remainder.0);
+            agree("R y", &|i| m[i].remainder.1, &|i| g[i].remainder.1);
+            agree("<u>", &|i| m[i].velocity_average.0, &|i| {
+                g[i].velocity_average.0
+            });
+            agree("<v>", &|i| m[i].velocity_average.1, &|i| {
+                g[i].velocity_average.1
+            });
         });
     }
 

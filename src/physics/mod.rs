@@ -10,6 +10,7 @@ pub mod eos;
 pub mod kernel;
 pub mod kernel_correction;
 pub mod momentum;
+pub mod pairwise;
 pub mod penalty;
 pub mod rates;
 pub mod shifting;

@@ -1,6 +1,7 @@
 //! The pair loop: every term of the scheme summed over one particle's neighbours, in gather
 //! form (each particle sums its own neighbours in a fixed order), so the result is identical
-//! whatever the thread count.
+//! whatever the thread count. `consistent`'s loop, from its second evaluation, works each pair
+//! out once for both particles instead ([`super::pairwise`]).
 
 use rayon::prelude::*;
 
@@ -11,9 +12,10 @@ use super::momentum::{
     corrected_pressure_acceleration, difference_pressure_acceleration, is_interior, pair_corrected,
     pair_correction, pressure_coefficient, PressureForm, PAIR_CORRECTION_STRENGTH,
 };
+use super::pairwise;
 use super::penalty::Penalty;
 use super::shifting::{renormalisation, SupportSums};
-use super::viscosity::ViscousTerm;
+use super::viscosity::{LaminarViscosity, ViscousTerm};
 use crate::geometry::TankWalls;
 use crate::neighbours::CellGrid;
 use crate::particles::Particles;
@@ -439,40 +441,40 @@ pub fn fluid_rates<K: Kernel>(
     match (terms.pressure, own.correction.is_empty()) {
         (PressureForm::Symmetric, true) if !terms.viscosity.is_filtered() => all
             .into_par_iter()
-            .map(|i| particle_rate::<K, PLAIN, false, false>(terms, grid, packed, p, own, i).0)
+            .map(|i| particle_rate::<K, PLAIN, false>(terms, grid, packed, p, own, i).0)
             .collect_into_vec(out),
         (PressureForm::Symmetric, true) => all
             .into_par_iter()
-            .map(|i| particle_rate::<K, PLAIN, true, false>(terms, grid, packed, p, own, i))
+            .map(|i| particle_rate::<K, PLAIN, true>(terms, grid, packed, p, own, i))
             .unzip_into_vecs(out, moments),
         (PressureForm::Symmetric, false) if lagged => all
             .into_par_iter()
-            .map(|i| particle_rate::<K, CORRECTED, true, false>(terms, grid, packed, p, own, i))
+            .map(|i| particle_rate::<K, CORRECTED, true>(terms, grid, packed, p, own, i))
             .unzip_into_vecs(out, moments),
         (PressureForm::Symmetric, false) => all
             .into_par_iter()
-            .map(|i| particle_rate::<K, CORRECTED, false, false>(terms, grid, packed, p, own, i))
+            .map(|i| particle_rate::<K, CORRECTED, false>(terms, grid, packed, p, own, i))
             .unzip_into_vecs(out, moments),
-        (PressureForm::PairAveragedFiltered, _) if every_term_on(terms, own) => all
-            .into_par_iter()
-            .map(|i| particle_rate::<K, FILTERED, true, true>(terms, grid, packed, p, own, i))
-            .unzip_into_vecs(out, moments),
-        (PressureForm::PairAveragedFiltered, _) => all
-            .into_par_iter()
-            .map(|i| particle_rate::<K, FILTERED, true, false>(terms, grid, packed, p, own, i))
-            .unzip_into_vecs(out, moments),
+        (PressureForm::PairAveragedFiltered, _) => match filtered_viscosity(terms, own) {
+            Some(viscosity) => {
+                pairwise::filtered_rates(terms, viscosity, grid, packed, p, own, out, moments)
+            }
+            None => all
+                .into_par_iter()
+                .map(|i| particle_rate::<K, FILTERED, true>(terms, grid, packed, p, own, i))
+                .unzip_into_vecs(out, moments),
+        },
         _ => all
             .into_par_iter()
-            .map(|i| particle_rate::<K, CONSISTENT, true, false>(terms, grid, packed, p, own, i))
+            .map(|i| particle_rate::<K, CONSISTENT, true>(terms, grid, packed, p, own, i))
             .unzip_into_vecs(out, moments),
     }
 }
 
-/// The filtered form's rates and moments by its general loop, which tests each optional term
-/// per pair: what [`fluid_rates`] must give bit for bit where [`every_term_on`] lets it skip
-/// the tests.
+/// The filtered form's rates and moments by the gather loop, which [`fluid_rates`] takes only
+/// for the first evaluation: what [`pairwise::filtered_rates`] must agree with to rounding.
 #[cfg(test)]
-pub fn filtered_rates_testing_each_term<K: Kernel>(
+pub fn filtered_rates_by_gather<K: Kernel>(
     terms: &Terms<K>,
     grid: &CellGrid,
     packed: &[Neighbour],
@@ -481,7 +483,7 @@ pub fn filtered_rates_testing_each_term<K: Kernel>(
 ) -> (Vec<Rate>, Vec<Moments>) {
     assert_eq!(terms.pressure, PressureForm::PairAveragedFiltered);
     (0..p.len())
-        .map(|i| particle_rate::<K, FILTERED, true, false>(terms, grid, packed, p, own, i))
+        .map(|i| particle_rate::<K, FILTERED, true>(terms, grid, packed, p, own, i))
         .unzip()
 }
 
@@ -489,16 +491,24 @@ pub fn filtered_rates_testing_each_term<K: Kernel>(
 // kernel, so that the default scheme's pair loop carries no per-pair test of the other paths
 // (removing those tests took 5.8 % of the quickstart's instructions).
 
-/// Whether the filtered form's pair loop may take every optional term as on, as the
-/// `consistent` preset has them from its second evaluation: density diffusion without ∇ψ^L,
-/// the filtered laminar viscosity, and the last evaluation's R and ⟨v⟩. Its loop then tests
-/// none of them per pair (the tests took 3.8 % of `consistent`'s instructions per step).
+/// Whether the filtered form's pair loop has every optional term on, as the `consistent`
+/// preset has them from its second evaluation: density diffusion without ∇ψ^L, the filtered
+/// laminar viscosity, and the last evaluation's R and ⟨v⟩. [`pairwise::filtered_rates`]
+/// then serves, which takes them all as on.
 pub fn every_term_on<K: Kernel>(terms: &Terms<K>, own: Own) -> bool {
-    terms.diffusion.is_active()
+    filtered_viscosity(terms, own).is_some()
+}
+
+/// The filtered laminar viscosity where [`every_term_on`] holds.
+fn filtered_viscosity<K: Kernel>(terms: &Terms<K>, own: Own) -> Option<LaminarViscosity> {
+    let others_on = terms.diffusion.is_active()
         && own.gradient.is_empty()
-        && terms.viscosity.is_filtered()
         && !own.remainder.is_empty()
-        && !own.velocity_average.is_empty()
+        && !own.velocity_average.is_empty();
+    match terms.viscosity {
+        ViscousTerm::Laminar(lv) if lv.filtered && others_on => Some(lv),
+        _ => None,
+    }
 }
 
 /// Eq. (12) as it stands.
@@ -515,9 +525,9 @@ const FILTERED: u8 = 3;
 /// The rate of fluid particle i, and its kernel moment matrices (summed only with kernel
 /// gradient correction or a consistent gradient; zero without). `LAGGED`: whether the
 /// neighbours' [`Lagged`] data is read (`own.lagged` is then packed; without, the loop reads
-/// none, so the default scheme's stays as it was). `ALL_ON`: [`every_term_on`] holds.
+/// none, so the default scheme's stays as it was).
 #[inline]
-fn particle_rate<K: Kernel, const PRESSURE: u8, const LAGGED: bool, const ALL_ON: bool>(
+fn particle_rate<K: Kernel, const PRESSURE: u8, const LAGGED: bool>(
     terms: &Terms<K>,
     grid: &CellGrid,
     packed: &[Neighbour],
@@ -527,11 +537,10 @@ fn particle_rate<K: Kernel, const PRESSURE: u8, const LAGGED: bool, const ALL_ON
 ) -> (Rate, Moments) {
     let (p_over_rho2, diffused) = (own.p_over_rho2, own.diffused);
     let support2 = terms.kernel.support().powi(2);
-    let (xi, yi) = (p.x[i], p.y[i]);
     let (vxi, vyi) = (p.vx[i], p.vy[i]);
     let rho_i = p.rho[i];
     let gradient = own.gradient;
-    let antuono = !ALL_ON && !gradient.is_empty();
+    let antuono = !gradient.is_empty();
     let grad_i = gradient.get(i).copied().unwrap_or_default();
     let b_i = own.correction.get(i).copied().unwrap_or(IDENTITY);
     let p_i = p_over_rho2[i] * rho_i * rho_i;
@@ -542,25 +551,21 @@ fn particle_rate<K: Kernel, const PRESSURE: u8, const LAGGED: bool, const ALL_ON
     // V_i W_ii, particle i's own weight in the kernel averages.
     let own_weight = || terms.kernel.w(0.0) * p.mass[i] / rho_i;
     // The filtered form's kernel average of the last R.
-    let smoothing = filtered && (ALL_ON || !own.remainder.is_empty());
+    let smoothing = filtered && !own.remainder.is_empty();
     let mut average = KernelAverage::default();
     if smoothing {
         average.add(own_weight(), own.remainder[i]);
     }
     // The filtered viscosity's: the last ⟨v⟩ it reads, and the new one it sums.
-    let filtered_viscosity = ALL_ON || terms.viscosity.is_filtered();
-    let last_average = if ALL_ON {
-        Some(own.velocity_average[i])
-    } else {
-        own.velocity_average.get(i).copied()
-    };
+    let filtered_viscosity = terms.viscosity.is_filtered();
+    let last_average = own.velocity_average.get(i).copied();
     let mut velocity_average = KernelAverage::default();
     if filtered_viscosity {
         velocity_average.add(own_weight(), (vxi, vyi));
     }
     let (mut visc_x, mut visc_y) = (0.0, 0.0);
     let por2_i = p_over_rho2[i];
-    let diffusing = ALL_ON || terms.diffusion.is_active();
+    let diffusing = terms.diffusion.is_active();
     let psi_i = diffused[i];
     // Whether a neighbour's weight in the kernel averages is needed.
     let averaging = smoothing || filtered_viscosity;
@@ -603,7 +608,7 @@ fn particle_rate<K: Kernel, const PRESSURE: u8, const LAGGED: bool, const ALL_ON
             ViscousTerm::Artificial(av) => av.pi(rij, vij, r2, rho_i, rho_j),
             ViscousTerm::Laminar(lv) => {
                 let c = lv.coefficient(m_j, r2 * f, r2, rho_i, rho_j);
-                let q = if ALL_ON || lv.filtered {
+                let q = if lv.filtered {
                     velocity_average.add(weight, (nj.vx, nj.vy));
                     particle_scale(vij, last_average, lj)
                 } else {
@@ -667,18 +672,14 @@ fn particle_rate<K: Kernel, const PRESSURE: u8, const LAGGED: bool, const ALL_ON
     r.ax += visc_x;
     r.ay += visc_y - terms.gravity;
     let fluid = moment;
-    match terms.wall {
-        WallTerm::Penalty(penalty, walls) => {
-            let wall = penalty.contact(walls, xi, yi, vxi, vyi);
-            r.ax += wall.ax;
-            r.ay += wall.ay;
-            r.flap_moment = p.mass[i] * wall.flap_moment_per_mass;
-        }
-        WallTerm::Particles(w, wgrid) => {
-            let sums = (&mut r, (PRESSURE != PLAIN).then_some(&mut moment));
-            wall_particle_terms(&terms.kernel, w, wgrid, p, own, i, sums)
-        }
-    }
+    add_wall_terms(
+        terms,
+        p,
+        own,
+        i,
+        &mut r,
+        (PRESSURE != PLAIN).then_some(&mut moment),
+    );
     let total = moment;
     (
         r,
@@ -695,10 +696,37 @@ fn particle_rate<K: Kernel, const PRESSURE: u8, const LAGGED: bool, const ALL_ON
     )
 }
 
+/// Add the wall treatment's terms for fluid particle i to its rate `r`, and the walls' share of
+/// A_i to `moment` where there is one.
+pub(super) fn add_wall_terms<K: Kernel>(
+    terms: &Terms<K>,
+    p: &Particles,
+    own: Own,
+    i: usize,
+    r: &mut Rate,
+    moment: Option<&mut Moment>,
+) {
+    match terms.wall {
+        WallTerm::Penalty(penalty, walls) => {
+            let wall = penalty.contact(walls, p.x[i], p.y[i], p.vx[i], p.vy[i]);
+            r.ax += wall.ax;
+            r.ay += wall.ay;
+            r.flap_moment = p.mass[i] * wall.flap_moment_per_mass;
+        }
+        WallTerm::Particles(w, wgrid) => {
+            wall_particle_terms(&terms.kernel, w, wgrid, p, own, i, (r, moment))
+        }
+    }
+}
+
 /// The filtered viscosity's q_ij = ṽ_i − ṽ_j, ṽ = v − ⟨v⟩ with the last evaluation's ⟨v⟩
 /// (`last_i` for particle i, `lj`'s for j); v_ij itself before the first.
 #[inline(always)]
-fn particle_scale(vij: (f64, f64), last_i: Option<(f64, f64)>, lj: &Lagged) -> (f64, f64) {
+pub(super) fn particle_scale(
+    vij: (f64, f64),
+    last_i: Option<(f64, f64)>,
+    lj: &Lagged,
+) -> (f64, f64) {
     match last_i {
         Some(a_i) => {
             let a_j = lj.velocity_average;
@@ -712,7 +740,12 @@ fn particle_scale(vij: (f64, f64), last_i: Option<(f64, f64)>, lj: &Lagged) -> (
 /// interior and that mean is invertible; ∇W elsewhere. `a_i`: A_i where particle i is
 /// interior (none where it is not, or has no support yet).
 #[inline(always)]
-fn pair_gradient(a_i: Option<[f64; 3]>, lj: &Lagged, grad: (f64, f64), s: f64) -> (f64, f64) {
+pub(super) fn pair_gradient(
+    a_i: Option<[f64; 3]>,
+    lj: &Lagged,
+    grad: (f64, f64),
+    s: f64,
+) -> (f64, f64) {
     match a_i {
         Some(a_i) if lj.interior => {
             pair_correction(a_i, lj.moment).map_or(grad, |b| pair_corrected(b, grad, s))
