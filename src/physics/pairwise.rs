@@ -90,14 +90,95 @@ impl PairSums {
     }
 }
 
-/// The terms of the pair loop that [`every_term_on`] fixes.
+/// The terms of the pair loop that [`every_term_on`] fixes, and the kernel's constants.
 struct PairTerms<K: Kernel> {
     kernel: K,
     diffusion: DensityDiffusion,
     viscosity: LaminarViscosity,
+    /// The support radius squared, and W(0) for each particle's own weight in the averages.
+    support2: f64,
+    w0: f64,
+}
+
+/// [`super::rates::fluid_rates`] where [`every_term_on`] holds, with the filtered laminar
+/// viscosity `viscosity`: each particle's rate and [`Moments`] by particle index into `out`
+/// and `moments`.
+#[allow(clippy::too_many_arguments)]
+pub fn filtered_rates<K: Kernel>(
+    terms: &Terms<K>,
+    viscosity: LaminarViscosity,
+    grid: &CellGrid,
+    packed: &[Neighbour],
+    p: &Particles,
+    own: Own,
+    out: &mut Vec<Rate>,
+    moments: &mut Vec<Moments>,
+) {
+    debug_assert!(every_term_on(terms, own));
+    debug_assert_eq!(packed.len(), own.lagged.len());
+    let pair_terms = PairTerms {
+        kernel: terms.kernel,
+        diffusion: terms.diffusion,
+        viscosity,
+        support2: terms.kernel.support().powi(2),
+        w0: terms.kernel.w(0.0),
+    };
+    let sums = pair_terms.sums(grid, packed, own.lagged);
+    // The cell-order position of each particle.
+    let mut position = vec![0u32; packed.len()];
+    for (q, nj) in packed.iter().enumerate() {
+        position[nj.index as usize] = q as u32;
+    }
+    (0..p.len())
+        .into_par_iter()
+        .map(|i| finish(terms, p, own, i, &sums[position[i] as usize]))
+        .unzip_into_vecs(out, moments);
 }
 
 impl<K: Kernel> PairTerms<K> {
+    /// Every particle's [`PairSums`], in cell order: the groups of lines of one colour in
+    /// parallel, then those of the other.
+    fn sums(&self, grid: &CellGrid, packed: &[Neighbour], lagged: &[Lagged]) -> Vec<PairSums> {
+        let mut sums = vec![PairSums::default(); packed.len()];
+        for colour in 0..2 {
+            tasks(&mut sums, grid, colour).into_par_iter().for_each(
+                |(positions, first, written)| {
+                    for q in positions {
+                        self.particle(grid, (packed, lagged), q, (first, &mut *written));
+                    }
+                },
+            );
+        }
+        sums
+    }
+
+    /// The pairs of the particle at cell-order position q with the particles after it, each
+    /// particle's share added to `written`, the sums from position `first` on.
+    #[inline]
+    fn particle(
+        &self,
+        grid: &CellGrid,
+        (packed, lagged): (&[Neighbour], &[Lagged]),
+        q: usize,
+        (first, written): (usize, &mut [PairSums]),
+    ) {
+        let (ni, li) = (&packed[q], &lagged[q]);
+        let a_i = li.interior.then_some(li.moment);
+        let mut si = PairSums::default();
+        si.average(self.w0 * li.volume, li.remainder, (ni.vx, ni.vy));
+        grid.for_each_range_after(q, ni.x, ni.y, |a, b| {
+            for (k, (nj, lj)) in packed[a..b].iter().zip(&lagged[a..b]).enumerate() {
+                let rij = (ni.x - nj.x, ni.y - nj.y);
+                let r2 = rij.0 * rij.0 + rij.1 * rij.1;
+                if r2 < self.support2 && r2 > 0.0 {
+                    let sj = &mut written[a + k - first];
+                    self.pair((ni, li, a_i), (nj, lj), rij, r2, &mut si, sj);
+                }
+            }
+        });
+        written[q - first].add(&si);
+    }
+
     /// Work out the pair (i, j), r_ij = r_i − r_j with |r_ij|² = r2, and add each particle's
     /// share to its sums. `a_i`: A_i where i is interior.
     #[inline(always)]
@@ -147,92 +228,54 @@ impl<K: Kernel> PairTerms<K> {
     }
 }
 
-/// [`super::rates::fluid_rates`] where [`every_term_on`] holds, with the filtered laminar
-/// viscosity `viscosity`: each particle's rate and [`Moments`] by particle index into `out`
-/// and `moments`.
-#[allow(clippy::too_many_arguments)]
-pub fn filtered_rates<K: Kernel>(
-    terms: &Terms<K>,
-    viscosity: LaminarViscosity,
+/// The tasks of one colour (0 or 1): for each group of [`GROUP`] lines of that colour, the
+/// cell-order positions of its particles, and the first position and the sums it writes (its
+/// own lines and the [`REACH`] after them). Those of one colour are disjoint.
+#[allow(clippy::type_complexity)]
+fn tasks<'a>(
+    sums: &'a mut [PairSums],
     grid: &CellGrid,
-    packed: &[Neighbour],
+    colour: usize,
+) -> Vec<(std::ops::Range<usize>, usize, &'a mut [PairSums])> {
+    let lines = grid.lines().0;
+    let line_start = |l: usize| grid.line_start(l.min(lines));
+    let mut tasks = Vec::new();
+    let (mut rest, mut offset) = (sums, 0);
+    for g in (colour..lines.div_ceil(GROUP)).step_by(2) {
+        let first = g * GROUP;
+        let (start, end) = (line_start(first), line_start(first + GROUP + REACH));
+        let (_, tail) = rest.split_at_mut(start - offset);
+        let (written, tail) = tail.split_at_mut(end - start);
+        (rest, offset) = (tail, end);
+        tasks.push((start..line_start(first + GROUP), start, written));
+    }
+    tasks
+}
+
+/// Particle i's rate and [`Moments`] from its pair sums `s`: the ordering term (the remainder
+/// less its kernel average), gravity, and the walls' terms.
+fn finish<K: Kernel>(
+    terms: &Terms<K>,
     p: &Particles,
     own: Own,
-    out: &mut Vec<Rate>,
-    moments: &mut Vec<Moments>,
-) {
-    debug_assert!(every_term_on(terms, own));
-    let lagged = own.lagged;
-    debug_assert_eq!(packed.len(), lagged.len());
-    let pair_terms = PairTerms {
-        kernel: terms.kernel,
-        diffusion: terms.diffusion,
-        viscosity,
+    i: usize,
+    s: &PairSums,
+) -> (Rate, Moments) {
+    let mean = |(x, y): (f64, f64)| (x / s.weight, y / s.weight);
+    let remainder_mean = mean(s.remainder_sum);
+    let mut r = Rate {
+        drho: s.drho,
+        ax: s.a.0 - (s.remainder.0 - remainder_mean.0),
+        ay: s.a.1 - (s.remainder.1 - remainder_mean.1) - terms.gravity,
+        flap_moment: 0.0,
     };
-    let support2 = terms.kernel.support().powi(2);
-    let w0 = terms.kernel.w(0.0);
-    let lines = grid.lines().0;
-    let groups = lines.div_ceil(GROUP);
-    let mut sums = vec![PairSums::default(); packed.len()];
-    // The lines of group g, and the lines its pairs reach.
-    let first_line = |g: usize| grid.line_start((g * GROUP).min(lines));
-    let reach_end = |g: usize| grid.line_start((g * GROUP + GROUP + REACH).min(lines));
-    for colour in 0..2 {
-        let mut tasks = Vec::new();
-        let (mut rest, mut offset) = (&mut sums[..], 0);
-        for g in (colour..groups).step_by(2) {
-            let (start, end) = (first_line(g), reach_end(g));
-            let (_, tail) = std::mem::take(&mut rest).split_at_mut(start - offset);
-            let (written, tail) = tail.split_at_mut(end - start);
-            (rest, offset) = (tail, end);
-            tasks.push((g, start, written));
-        }
-        tasks.into_par_iter().for_each(|(g, start, written)| {
-            for q in start..first_line(g + 1) {
-                let (ni, li) = (&packed[q], &lagged[q]);
-                let a_i = li.interior.then_some(li.moment);
-                let mut si = PairSums::default();
-                si.average(w0 * li.volume, li.remainder, (ni.vx, ni.vy));
-                grid.for_each_range_after(q, ni.x, ni.y, |a, b| {
-                    for (k, (nj, lj)) in packed[a..b].iter().zip(&lagged[a..b]).enumerate() {
-                        let rij = (ni.x - nj.x, ni.y - nj.y);
-                        let r2 = rij.0 * rij.0 + rij.1 * rij.1;
-                        if r2 < support2 && r2 > 0.0 {
-                            let sj = &mut written[a + k - start];
-                            pair_terms.pair((ni, li, a_i), (nj, lj), rij, r2, &mut si, sj);
-                        }
-                    }
-                });
-                written[q - start].add(&si);
-            }
-        });
-    }
-    // The cell-order position of each particle.
-    let mut position = vec![0u32; packed.len()];
-    for (q, nj) in packed.iter().enumerate() {
-        position[nj.index as usize] = q as u32;
-    }
-    (0..p.len())
-        .into_par_iter()
-        .map(|i| {
-            let s = &sums[position[i] as usize];
-            let mean = |(x, y): (f64, f64)| (x / s.weight, y / s.weight);
-            let remainder_mean = mean(s.remainder_sum);
-            let mut r = Rate {
-                drho: s.drho,
-                ax: s.a.0 - (s.remainder.0 - remainder_mean.0),
-                ay: s.a.1 - (s.remainder.1 - remainder_mean.1) - terms.gravity,
-                flap_moment: 0.0,
-            };
-            let mut moment = s.moment;
-            add_wall_terms(terms, p, own, i, &mut r, Some(&mut moment));
-            let m = Moments {
-                total: moment,
-                fluid: s.moment,
-                remainder: s.remainder,
-                velocity_average: mean(s.velocity_sum),
-            };
-            (r, m)
-        })
-        .unzip_into_vecs(out, moments);
+    let mut total = s.moment;
+    add_wall_terms(terms, p, own, i, &mut r, Some(&mut total));
+    let moments = Moments {
+        total,
+        fluid: s.moment,
+        remainder: s.remainder,
+        velocity_average: mean(s.velocity_sum),
+    };
+    (r, moments)
 }
