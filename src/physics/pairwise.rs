@@ -20,7 +20,7 @@
 //! The sums are the gather form's up to their order, which is a different one, so the results
 //! agree to rounding, not bit for bit (`the_pairwise_loop_agrees_with_the_gather_loop`).
 //!
-//! Determinism: the sums are written by tasks over groups of [`GROUP`] lines of cells (columns:
+//! Determinism: the sums are written by tasks over groups of `GROUP` (4) lines of cells (columns:
 //! see [`crate::neighbours::CellOrder`]). A particle's pairs reach at most
 //! [`REACH`] lines beyond its own, so the lines a task writes end before the next group but one
 //! begins. The even groups run first, in parallel, then the odd ones: every particle's sums
