@@ -142,8 +142,9 @@ impl<K: Kernel> PairTerms<K> {
         let mut sums = vec![PairSums::default(); packed.len()];
         for colour in 0..2 {
             tasks(&mut sums, grid, colour).into_par_iter().for_each(
-                |(positions, first, written)| {
-                    for q in positions {
+                |Task { particles, written }| {
+                    let first = particles.start;
+                    for q in particles {
                         self.particle(grid, (packed, lagged), q, (first, &mut *written));
                     }
                 },
@@ -228,15 +229,16 @@ impl<K: Kernel> PairTerms<K> {
     }
 }
 
-/// The tasks of one colour (0 or 1): for each group of [`GROUP`] lines of that colour, the
-/// cell-order positions of its particles, and the first position and the sums it writes (its
-/// own lines and the [`REACH`] after them). Those of one colour are disjoint.
-#[allow(clippy::type_complexity)]
-fn tasks<'a>(
-    sums: &'a mut [PairSums],
-    grid: &CellGrid,
-    colour: usize,
-) -> Vec<(std::ops::Range<usize>, usize, &'a mut [PairSums])> {
+/// One group of [`GROUP`] lines: the cell-order positions of its particles, and the sums it
+/// writes, from the first of those positions to the end of the [`REACH`] lines after the group.
+struct Task<'a> {
+    particles: std::ops::Range<usize>,
+    written: &'a mut [PairSums],
+}
+
+/// The tasks of one colour (0 or 1), the groups of lines of that colour: their sums are
+/// disjoint.
+fn tasks<'a>(sums: &'a mut [PairSums], grid: &CellGrid, colour: usize) -> Vec<Task<'a>> {
     let lines = grid.lines().0;
     let line_start = |l: usize| grid.line_start(l.min(lines));
     let mut tasks = Vec::new();
@@ -247,7 +249,10 @@ fn tasks<'a>(
         let (_, tail) = rest.split_at_mut(start - offset);
         let (written, tail) = tail.split_at_mut(end - start);
         (rest, offset) = (tail, end);
-        tasks.push((start..line_start(first + GROUP), start, written));
+        tasks.push(Task {
+            particles: start..line_start(first + GROUP),
+            written,
+        });
     }
     tasks
 }
