@@ -7,6 +7,7 @@
 
 mod common;
 
+use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::sync::Mutex;
@@ -126,15 +127,48 @@ fn signal_test(name: &str, first: &str, second: &str, code: i32) {
     let dir = fresh_dir(name);
     let case = long_case(&dir, name);
     let out = dir.join("run.mcap");
-    let child = spawn_run(&case, &out);
+    // Not quiet: the run says on stderr when it has taken the first signal, and the second is
+    // sent only then. Sent blind a few ms later, both could be pending at once on a loaded
+    // machine, and Linux hands pending signals over lowest number first (SIGINT before
+    // SIGTERM), so which came first would be lost before the run could see it.
+    let mut child = Command::new(solver_bin())
+        .args([
+            "run",
+            case.to_str().unwrap(),
+            "--out",
+            out.to_str().unwrap(),
+        ])
+        .args(["--threads", "1"])
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("wavetank starts");
+    let (taken, seen) = std::sync::mpsc::channel();
+    let lines = BufReader::new(child.stderr.take().unwrap());
+    let reader = std::thread::spawn(move || {
+        let mut text = String::new();
+        for line in lines.lines().map_while(Result::ok) {
+            if line.contains("finishing the log") {
+                let _ = taken.send(());
+            }
+            text += &line;
+            text.push('\n');
+        }
+        text
+    });
     std::thread::sleep(Duration::from_secs_f64(RUN_BEFORE_SIGNAL));
     kill(&child, first);
     // A second signal while the log is being finished must change nothing.
-    std::thread::sleep(Duration::from_millis(5));
+    let took_first = seen.recv_timeout(Duration::from_secs(60)).is_ok();
     let _ = Command::new("kill")
         .args([format!("-{second}"), child.id().to_string()])
         .status();
-    let (output, stderr) = finish(child);
+    let output = child.wait_with_output().unwrap();
+    let stderr = reader.join().unwrap();
+    assert!(
+        took_first,
+        "the run never said it took SIG{first}: {stderr}"
+    );
     assert_eq!(output.status.code(), Some(code), "{stderr}");
     assert!(stderr.contains("log finished"), "{stderr}");
     assert!(!stderr.contains("panicked"), "{stderr}");

@@ -9,7 +9,9 @@ use std::sync::Arc;
 use crate::check::Resources;
 use crate::cli::RunArgs;
 use crate::log::writer::{LogWriter, RunInfo};
-use crate::run::{run_with_log, signal_name, Outcome, Progress, RunOptions, RunReport};
+use crate::run::{
+    run_with_log, signal_name, stop_on_signals, Outcome, Progress, RunOptions, RunReport,
+};
 use crate::simulation::Simulation;
 use crate::utc;
 
@@ -86,8 +88,8 @@ pub fn run(args: &RunArgs) -> Result<Ended, Refused> {
 }
 
 /// What `run` and `resume` set up before the run: the thread pool, the signal handlers (first,
-/// so a signal while the log is being created still finishes it; a second signal while the run
-/// is finishing only sets the flag again: the log is finished once) and the progress display.
+/// so a signal while the log is being created still finishes it; the first signal sent is the
+/// one the run stops on, and the log is finished once) and the progress display.
 pub(super) fn start(
     threads: Option<u16>,
     quiet: bool,
@@ -98,13 +100,9 @@ pub(super) fn start(
             .build_global()
             .map_err(|e| Refused::BadInput(format!("--threads: {e}")))?;
     }
-    // Handlers first, so a signal while the log is being created still finishes it. A second
-    // signal while the run is finishing only sets the flag again: the log is finished once.
-    let stop = Arc::new(AtomicUsize::new(0));
-    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        signal_hook::flag::register_usize(sig, Arc::clone(&stop), sig as usize)
-            .map_err(|e| Refused::CannotStart(format!("cannot install the signal handler: {e}")))?;
-    }
+    // Handlers first, so a signal while the log is being created still finishes it.
+    let stop = stop_on_signals()
+        .map_err(|e| Refused::CannotStart(format!("cannot install the signal handler: {e}")))?;
     let progress = if quiet {
         Progress::Quiet
     } else if std::io::stderr().is_terminal() {

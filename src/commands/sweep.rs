@@ -10,12 +10,11 @@
 use std::fs::File;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, ExitStatus, Stdio};
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Arc;
+use std::sync::atomic::Ordering;
 use std::time::{Duration, Instant};
 
 use crate::cli::SweepArgs;
-use crate::run::signal_name;
+use crate::run::{signal_name, stop_on_signals};
 use crate::sweep::{slurm_script, Index, LogState, RunStatus, SlurmTask, Sweep, SweepRun};
 
 use super::{Ended, Refused};
@@ -53,11 +52,8 @@ pub fn sweep(args: &SweepArgs) -> Result<Ended, Refused> {
         Some(_) => (1, args.threads.map_or(cores, usize::from)),
         None => split_cores(cores, args.jobs, args.threads, selected.len()),
     };
-    let stop = Arc::new(AtomicUsize::new(0));
-    for sig in [signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM] {
-        signal_hook::flag::register_usize(sig, Arc::clone(&stop), sig as usize)
-            .map_err(|e| Refused::CannotStart(format!("cannot install the signal handler: {e}")))?;
-    }
+    let stop = stop_on_signals()
+        .map_err(|e| Refused::CannotStart(format!("cannot install the signal handler: {e}")))?;
     let exe = std::env::current_exe()
         .map_err(|e| Refused::CannotStart(format!("cannot find this executable: {e}")))?;
     let index_error = |e: std::io::Error| {

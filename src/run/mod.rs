@@ -13,6 +13,7 @@ mod progress;
 mod sampler;
 
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
 use std::time::Instant;
 
 use crate::integrator::Instability;
@@ -265,6 +266,30 @@ fn write_checkpoint<L: Sink>(log: &mut L, c: &messages::Checkpoint) -> Result<()
     log.flush()
 }
 
+/// A flag that SIGINT or SIGTERM sets to its signal number, which the run and the sweep poll
+/// between steps. The first signal wins: a second that arrives before the flag is read (on a
+/// loaded machine both may be pending at once) leaves it as it is, so the exit status names the
+/// signal that was sent first, and a second signal while the log is finishing changes nothing.
+pub fn stop_on_signals() -> std::io::Result<Arc<AtomicUsize>> {
+    stop_on(&[signal_hook::consts::SIGINT, signal_hook::consts::SIGTERM])
+}
+
+/// [`stop_on_signals`] for any set of signals.
+fn stop_on(signals: &[libc::c_int]) -> std::io::Result<Arc<AtomicUsize>> {
+    let stop = Arc::new(AtomicUsize::new(0));
+    for &sig in signals {
+        let flag = Arc::clone(&stop);
+        // SAFETY: the handler only does an atomic compare-and-swap, which is async-signal-safe:
+        // it neither allocates nor locks.
+        unsafe {
+            signal_hook::low_level::register(sig, move || {
+                let _ = flag.compare_exchange(0, sig as usize, Ordering::SeqCst, Ordering::SeqCst);
+            })
+        }?;
+    }
+    Ok(stop)
+}
+
 /// The usual name of the signals a run stops on.
 pub fn signal_name(sig: i32) -> &'static str {
     match sig {
@@ -277,6 +302,19 @@ pub fn signal_name(sig: i32) -> &'static str {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Two signals handled before the run looks at the flag (a step can take longer than the
+    /// gap between them): the flag keeps the first. SIGUSR1 and SIGUSR2 stand in for SIGINT and
+    /// SIGTERM, so that Ctrl-C still stops the tests.
+    #[test]
+    fn the_first_of_two_signals_is_the_one_kept() {
+        let stop = stop_on(&[libc::SIGUSR1, libc::SIGUSR2]).unwrap();
+        // raise(3) runs the handler before it returns.
+        assert_eq!(unsafe { libc::raise(libc::SIGUSR2) }, 0);
+        assert_eq!(stop.load(Ordering::SeqCst), libc::SIGUSR2 as usize);
+        assert_eq!(unsafe { libc::raise(libc::SIGUSR1) }, 0);
+        assert_eq!(stop.load(Ordering::SeqCst), libc::SIGUSR2 as usize);
+    }
     use crate::case::Case;
     use crate::log::writer::{LogWriter, RunInfo};
     use std::io::{self, Seek, Write};
