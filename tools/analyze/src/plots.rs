@@ -64,7 +64,7 @@ pub fn render_all(a: &Analysis) -> anyhow::Result<Vec<Figure>> {
             continue;
         }
         draw(format!("gauge_{}.svg", sanitize(&g.name)), &|root| {
-            gauge_plot(root, a, g)
+            gauge_plot(root, g)
         })?;
     }
     if a.surface_snapshot.is_some() && a.eq17_fit.is_some() {
@@ -127,11 +127,7 @@ pub(crate) fn range(vals: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-fn gauge_plot(
-    root: &DrawingArea<SVGBackend, Shift>,
-    a: &Analysis,
-    g: &crate::report::GaugeSeries,
-) -> DrawResult {
+fn gauge_plot(root: &DrawingArea<SVGBackend, Shift>, g: &crate::report::GaugeSeries) -> DrawResult {
     let (t0, t1) = (g.t[0], g.t[g.t.len() - 1].max(g.t[0] + 1e-9));
     let (y0, y1) = range(g.eta.iter().flatten().copied());
     let x_txt = g.x.map(|x| format!(" at x = {x} m")).unwrap_or_default();
@@ -146,29 +142,10 @@ fn gauge_plot(
         .x_desc("t / s")
         .y_desc("eta / m")
         .draw()?;
-    if let Some((w0, w1)) = g.window {
-        chart
-            .draw_series(std::iter::once(Rectangle::new(
-                [(w0, y0), (w1, y1)],
-                RGBColor(255, 220, 120).mix(0.35).filled(),
-            )))?
-            .label("analysis window")
-            .legend(|(x, y)| {
-                Rectangle::new(
-                    [(x, y - 5), (x + 20, y + 5)],
-                    RGBColor(255, 220, 120).filled(),
-                )
-            });
+    if let Some(w) = g.window {
+        shade(&mut chart, w, (y0, y1), "analysis window")?;
     }
-    let mut first = true;
-    for r in runs(&g.t, &g.eta) {
-        let s = chart.draw_series(LineSeries::new(r, BLUE.stroke_width(1)))?;
-        if first {
-            s.label("measured")
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
-            first = false;
-        }
-    }
+    measured(&mut chart, &g.t, &g.eta, 1, "measured")?;
     if let (Some(f), Some((w0, w1))) = (&g.fit, g.window) {
         let n = 800;
         let pts = (0..=n).map(|i| {
@@ -185,9 +162,6 @@ fn gauge_plot(
             .draw_series(LineSeries::new(pts, RED.stroke_width(2)))?
             .label(format!("fit: H = {:.5} m", 2.0 * f.harmonics[0].amplitude))
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
-        if let Some(th) = &a.theory {
-            let _ = th;
-        }
     }
     chart
         .configure_series_labels()
@@ -195,6 +169,42 @@ fn gauge_plot(
         .border_style(BLACK)
         .position(SeriesLabelPosition::UpperLeft)
         .draw()?;
+    Ok(())
+}
+
+/// A 2D chart of this module's figures: f64 on both axes.
+type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2dF64>;
+type Cartesian2dF64 =
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>;
+
+/// Shade the stretch `(a, b)` of the horizontal axis over the whole height, labelled.
+fn shade(chart: &mut Chart, (a, b): (f64, f64), (y0, y1): (f64, f64), label: &str) -> DrawResult {
+    let band = RGBColor(255, 220, 120);
+    chart
+        .draw_series(std::iter::once(Rectangle::new(
+            [(a, y0), (b, y1)],
+            band.mix(0.35).filled(),
+        )))?
+        .label(label)
+        .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], band.filled()));
+    Ok(())
+}
+
+/// The measured series in blue, one line per run of wet samples, labelled once.
+fn measured(
+    chart: &mut Chart,
+    xs: &[f64],
+    ys: &[Option<f64>],
+    width: u32,
+    label: &str,
+) -> DrawResult {
+    for (i, r) in runs(xs, ys).into_iter().enumerate() {
+        let line = chart.draw_series(LineSeries::new(r, BLUE.stroke_width(width)))?;
+        if i == 0 {
+            line.label(label)
+                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
+        }
+    }
     Ok(())
 }
 
@@ -229,27 +239,13 @@ fn surface_plot(root: &DrawingArea<SVGBackend, Shift>, a: &Analysis) -> DrawResu
         .x_desc("x / m")
         .y_desc("eta / m")
         .draw()?;
-    chart
-        .draw_series(std::iter::once(Rectangle::new(
-            [(s.valid.0, y0), (s.valid.1.max(s.valid.0), y1)],
-            RGBColor(255, 220, 120).mix(0.35).filled(),
-        )))?
-        .label("fitted stretch (developed, unreflected)")
-        .legend(|(x, y)| {
-            Rectangle::new(
-                [(x, y - 5), (x + 20, y + 5)],
-                RGBColor(255, 220, 120).filled(),
-            )
-        });
-    let mut first = true;
-    for r in runs(&s.x, &s.eta) {
-        let l = chart.draw_series(LineSeries::new(r, BLUE.stroke_width(2)))?;
-        if first {
-            l.label("SPH /surface")
-                .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLUE));
-            first = false;
-        }
-    }
+    shade(
+        &mut chart,
+        (s.valid.0, s.valid.1.max(s.valid.0)),
+        (y0, y1),
+        "fitted stretch (developed, unreflected)",
+    )?;
+    measured(&mut chart, &s.x, &s.eta, 2, "SPH /surface")?;
     let n = 600;
     let pts = (0..=n).map(|i| {
         let x = x0 + (x1 - x0) * i as f64 / n as f64;
