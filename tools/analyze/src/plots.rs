@@ -163,19 +163,25 @@ fn gauge_plot(root: &DrawingArea<SVGBackend, Shift>, g: &crate::report::GaugeSer
             .label(format!("fit: H = {:.5} m", 2.0 * f.harmonics[0].amplitude))
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()?;
+    legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
     Ok(())
 }
 
 /// A 2D chart of this module's figures: f64 on both axes.
-type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2dF64>;
+pub(crate) type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2dF64>;
 type Cartesian2dF64 =
     Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>;
+
+/// The legend every figure draws: framed on white, where its series leave room.
+pub(crate) fn legend<'a, 'b: 'a>(chart: &mut Chart<'a, 'b>, at: SeriesLabelPosition) -> DrawResult {
+    chart
+        .configure_series_labels()
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .position(at)
+        .draw()?;
+    Ok(())
+}
 
 /// Shade the stretch `(a, b)` of the horizontal axis over the whole height, labelled.
 fn shade(chart: &mut Chart, (a, b): (f64, f64), (y0, y1): (f64, f64), label: &str) -> DrawResult {
@@ -255,11 +261,7 @@ fn surface_plot(root: &DrawingArea<SVGBackend, Shift>, a: &Analysis) -> DrawResu
         .draw_series(LineSeries::new(pts, RED.stroke_width(1)))?
         .label(format!("a cos(kx - wt), a = {amp:.5} m, k = {k:.4} /m"))
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], RED));
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .draw()?;
+    legend(&mut chart, SeriesLabelPosition::MiddleRight)?;
     Ok(())
 }
 
@@ -308,12 +310,7 @@ fn transfer_plot(root: &DrawingArea<SVGBackend, Shift>, a: &Analysis) -> DrawRes
         .draw_series(pts.iter().map(|&p| Circle::new(p, 5, RED.filled())))?
         .label("SPH gauges")
         .legend(|(x, y)| Circle::new((x + 10, y), 5, RED.filled()));
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()?;
+    legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
     Ok(())
 }
 
@@ -361,12 +358,7 @@ fn energy_plot(root: &DrawingArea<SVGBackend, Shift>, a: &Analysis) -> DrawResul
             .label(*name)
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c));
     }
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()?;
+    legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
     Ok(())
 }
 
@@ -423,11 +415,6 @@ fn dam_break_plot(
         ))?
         .label("Ritter, Z = 1 + 2T")
         .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], BLACK.mix(0.5)));
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.85))
-        .border_style(BLACK)
-        .position(SeriesLabelPosition::UpperLeft)
-        .draw()?;
+    legend(&mut chart, SeriesLabelPosition::UpperLeft)?;
     Ok(())
 }

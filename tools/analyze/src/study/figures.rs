@@ -8,7 +8,7 @@ use plotters::prelude::*;
 use wavetank::theory::WaveTheory;
 
 use super::{Row, Study};
-use crate::plots::{range, runs};
+use crate::plots::{legend, range, runs};
 
 const SIZE: (u32, u32) = (960, 540);
 const FONT: &str = "sans-serif";
@@ -95,13 +95,7 @@ pub fn time_histories(title: &str, series: &[Series]) -> anyhow::Result<String> 
                 }
             }
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperLeft)
-            .draw()
-            .map_err(err)?;
+        legend(&mut chart, SeriesLabelPosition::UpperLeft).map_err(err)?;
         root.present().map_err(err)?;
     }
     Ok(svg)
@@ -177,13 +171,7 @@ pub fn parameter_figure(
                 .label(p.label.clone())
                 .legend(move |(x, y)| Circle::new((x + 10, y), 5, c.filled()));
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .position(SeriesLabelPosition::UpperLeft)
-            .draw()
-            .map_err(err)?;
+        legend(&mut chart, SeriesLabelPosition::UpperLeft).map_err(err)?;
         root.present().map_err(err)?;
     }
     Ok(svg)
