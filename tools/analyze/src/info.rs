@@ -113,9 +113,17 @@ pub fn describe(log: &log_reader::Log) -> String {
                 );
             }
             if log.truncated.is_some() && g("status") == "running" {
+                // A run flushes every few seconds, so a recent last write says it may be live.
+                let age = std::fs::metadata(&log.path)
+                    .and_then(|m| m.modified())
+                    .ok()
+                    .and_then(|m| m.elapsed().ok())
+                    .map_or(String::new(), |a| {
+                        format!("; last written {:.0} s ago", a.as_secs_f64())
+                    });
                 let _ = writeln!(
                     s,
-                    "          (status `running` in a cut file: the run was killed)"
+                    "          (status `running` in a cut file: the run is still writing it, or was killed{age})"
                 );
             }
         }
