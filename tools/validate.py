@@ -402,6 +402,10 @@ def consistent_targets(results):
         decay = f["decay"]
         if case.startswith("flap_long"):
             row("height decay over the first 5 λ ≤ 5 %", case, r, None if decay is None else 5 * decay, lambda v: v <= 5, "{:.1f} %")
+            # The same kh 1.0 wave as flap_kh1_0 over twice the length, with 7 periods in the
+            # window for its 4: the kh 1.0 targets measured again, more precisely.
+            row("kh 1.0 over 6 λ: height decay ≤ 1 %/λ", case, r, decay, lambda v: v <= 1, "{:.2f} %/λ")
+            row("kh 1.0 over 6 λ: period within 0.5 % (worst gauge)", case, r, f["t_worst"], lambda v: abs(v) <= 0.5, "{:+.2f} %")
             continue
         if case == "flap_kh0_5":
             row("height decay (reported, not targeted)", case, r, decay, None, "{:.2f} %/λ")
