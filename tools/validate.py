@@ -401,7 +401,7 @@ def consistent_targets(results):
         f, rep = flap_summary(r), r["report"]
         decay = f["decay"]
         if case.startswith("flap_long"):
-            row("height decay over the first 5 λ ≤ 5 %", case, r, None if decay is None else 5 * decay, lambda v: v <= 5, "{:.1f} %")
+            row("height decay over the first 5 λ ≤ 5 %", case, r, None if decay is None else 5 * decay, lambda v: v <= 5, "{:.2f} %")
             # The same kh 1.0 wave as flap_kh1_0 over twice the length, with 7 periods in the
             # window for its 4: the kh 1.0 targets measured again, more precisely.
             row("kh 1.0 over 6 λ: height decay ≤ 1 %/λ", case, r, decay, lambda v: v <= 1, "{:.2f} %/λ")
