@@ -302,6 +302,11 @@ pub fn signal_name(sig: i32) -> &'static str {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::case::Case;
+    use crate::log::writer::{LogWriter, RunInfo};
+    use std::io::{self, Seek, Write};
+    use std::path::Path;
+    use std::sync::{Arc, Mutex};
 
     /// Two signals handled before the run looks at the flag (a step can take longer than the
     /// gap between them): the flag keeps the first. SIGUSR1 and SIGUSR2 stand in for SIGINT and
@@ -309,17 +314,13 @@ mod tests {
     #[test]
     fn the_first_of_two_signals_is_the_one_kept() {
         let stop = stop_on(&[libc::SIGUSR1, libc::SIGUSR2]).unwrap();
-        // raise(3) runs the handler before it returns.
+        // raise(3) runs the handler before it returns. SAFETY: raising a signal whose handler
+        // is installed just above; the handler only swaps an atomic.
         assert_eq!(unsafe { libc::raise(libc::SIGUSR2) }, 0);
         assert_eq!(stop.load(Ordering::SeqCst), libc::SIGUSR2 as usize);
         assert_eq!(unsafe { libc::raise(libc::SIGUSR1) }, 0);
         assert_eq!(stop.load(Ordering::SeqCst), libc::SIGUSR2 as usize);
     }
-    use crate::case::Case;
-    use crate::log::writer::{LogWriter, RunInfo};
-    use std::io::{self, Seek, Write};
-    use std::path::Path;
-    use std::sync::{Arc, Mutex};
 
     /// A disk that fills up: accepts `limit` bytes, then fails every write with ENOSPC.
     struct FullDisk {
